@@ -1,0 +1,191 @@
+//! The library's one error type. Every variant names where the problem is (file, level,
+//! patch, field) and which rule was broken, so a user can find it without a debugger.
+
+use std::path::PathBuf;
+
+/// Result alias used throughout the library.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong reading, validating or generating a hierarchy.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The operating system refused an operation on a file.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory involved.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// A text header could not be parsed.
+    #[error("{path}:{line}: {what}")]
+    Parse {
+        /// The header file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What was expected and what was found.
+        what: String,
+    },
+    /// A file is well-formed text but describes something invalid or unsupported.
+    #[error("{path}: {what}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        what: String,
+    },
+    /// A file ended before the data it promises.
+    #[error("{path}: truncated: needs {needed} bytes from offset {offset}, file has {len}")]
+    Truncated {
+        /// The data file.
+        path: PathBuf,
+        /// Where the read started.
+        offset: u64,
+        /// Bytes the read needed.
+        needed: u64,
+        /// Length of the file.
+        len: u64,
+    },
+    /// A box is too large to hold in memory (or its cell count overflows).
+    #[error(
+        "{origin}: level {level} patch {patch}: box {bx} has too many cells ({cells}); the limit is {limit}"
+    )]
+    BoxTooLarge {
+        /// Where the box came from.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// The patch index within the level.
+        patch: usize,
+        /// The box as written.
+        bx: String,
+        /// Its cell count (as a string: it may not fit a u64).
+        cells: String,
+        /// The largest cell count accepted.
+        limit: u64,
+    },
+    /// An array's length disagrees with the box it belongs to.
+    #[error(
+        "{origin}: level {level} patch {patch} field {field}: {found} values, but the box needs {expected}"
+    )]
+    SizeMismatch {
+        /// Where the array came from.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// The patch index within the level.
+        patch: usize,
+        /// The field name.
+        field: String,
+        /// Values the box needs.
+        expected: u64,
+        /// Values found.
+        found: u64,
+    },
+    /// Two patches of one level share cells.
+    #[error("{origin}: level {level}: patches {a} {box_a} and {b} {box_b} overlap")]
+    Overlap {
+        /// The dataset.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// First patch index.
+        a: usize,
+        /// Its box.
+        box_a: String,
+        /// Second patch index.
+        b: usize,
+        /// Its box.
+        box_b: String,
+    },
+    /// A finer patch is not inside the union of the coarser level's patches.
+    #[error("{origin}: level {level} patch {patch} {bx} is not properly nested: {uncovered} coarse cells under it are not covered by level {}", level - 1)]
+    NotNested {
+        /// The dataset.
+        origin: String,
+        /// The finer level.
+        level: usize,
+        /// The patch index within that level.
+        patch: usize,
+        /// Its box.
+        bx: String,
+        /// Coarse cells under the patch that no coarser patch covers.
+        uncovered: u64,
+    },
+    /// A patch lies (partly) outside the level's domain box.
+    #[error("{origin}: level {level} patch {patch} {bx} leaves the domain {domain}")]
+    OutsideDomain {
+        /// The dataset.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// The patch index.
+        patch: usize,
+        /// Its box.
+        bx: String,
+        /// The level's domain box.
+        domain: String,
+    },
+    /// A refinement ratio, spacing or extent is unusable.
+    #[error("{origin}: {what}")]
+    BadGeometry {
+        /// The dataset.
+        origin: String,
+        /// What is wrong.
+        what: String,
+    },
+    /// A field holds NaN or infinite values.
+    #[error("{origin}: level {level} patch {patch} field {field}: {count} non-finite values")]
+    NonFinite {
+        /// The dataset.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// The patch index.
+        patch: usize,
+        /// The field name.
+        field: String,
+        /// How many values are NaN or infinite.
+        count: u64,
+    },
+    /// A field was asked for that the dataset does not have.
+    #[error("{origin}: no field named {name:?}; the fields are: {}", available.join(", "))]
+    UnknownField {
+        /// The dataset.
+        origin: String,
+        /// The name asked for.
+        name: String,
+        /// The names that exist.
+        available: Vec<String>,
+    },
+    /// A name given by the user (preset, option value) is not known.
+    #[error("unknown {kind} {name:?}; choose one of: {}", choices.join(", "))]
+    UnknownName {
+        /// What kind of name it is ("preset", ...).
+        kind: &'static str,
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        choices: Vec<String>,
+    },
+}
+
+impl Error {
+    /// Wrap an I/O error with the path it concerns.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Error {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// A format error for `path`.
+    pub fn format(path: impl Into<PathBuf>, what: impl Into<String>) -> Error {
+        Error::Format {
+            path: path.into(),
+            what: what.into(),
+        }
+    }
+}
