@@ -114,6 +114,22 @@ pub enum Error {
         /// Coarse cells under the patch that no coarser patch covers.
         uncovered: u64,
     },
+    /// A finer patch's corners are not on coarse cell boundaries.
+    #[error(
+        "{origin}: level {level} patch {patch} {bx} is not aligned to the refinement ratio {ratio:?}: its corners must be multiples of it"
+    )]
+    Misaligned {
+        /// The dataset.
+        origin: String,
+        /// The finer level.
+        level: usize,
+        /// The patch index within that level.
+        patch: usize,
+        /// Its box.
+        bx: String,
+        /// The ratio from the coarser level.
+        ratio: [i64; 3],
+    },
     /// A patch lies (partly) outside the level's domain box.
     #[error("{origin}: level {level} patch {patch} {bx} leaves the domain {domain}")]
     OutsideDomain {

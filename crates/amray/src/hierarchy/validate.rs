@@ -121,6 +121,17 @@ fn check_nested(d: &HierarchyDesc, l: usize, ratio: [i64; 3]) -> Result<()> {
     let coarse = &d.patches[l - 1];
     let index = BoxIndex::new(coarse);
     for (p, fine) in d.patches[l].iter().enumerate() {
+        // A fine patch that splits a coarse cell would leave that cell partly refined,
+        // which no block of the partition can represent; AMReX and Enzo never write one.
+        if !fine.is_coarsenable(ratio) {
+            return Err(Error::Misaligned {
+                origin: d.origin.clone(),
+                level: l,
+                patch: p,
+                bx: fine.to_string(),
+                ratio,
+            });
+        }
         let under = fine.coarsen(ratio);
         let covered: u64 = index
             .candidates(&under)
@@ -213,6 +224,19 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn rejects_patch_that_splits_a_coarse_cell() {
+        let d = desc(vec![root(), vec![IBox::new([1, 0, 0], [4, 4, 4])]]);
+        assert!(matches!(
+            structure(&d),
+            Err(Error::Misaligned {
+                level: 1,
+                patch: 0,
+                ..
+            })
+        ));
     }
 
     #[test]
