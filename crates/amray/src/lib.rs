@@ -18,7 +18,9 @@
 mod error;
 pub mod hierarchy;
 pub mod io;
+pub mod partition;
 pub mod synth;
+pub mod testing;
 
 pub use error::{Error, Result};
 pub use hierarchy::{

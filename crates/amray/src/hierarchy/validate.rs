@@ -56,6 +56,9 @@ pub(super) fn structure(d: &HierarchyDesc) -> Result<()> {
             check_patch_box(d, l, p, bx, &domain)?;
         }
         check_disjoint(d, l, boxes)?;
+        if l == 0 {
+            check_root_covers_domain(d)?;
+        }
         if l > 0 {
             check_nested(d, l, d.ratios[l - 1])?;
         }
@@ -113,6 +116,26 @@ fn check_disjoint(d: &HierarchyDesc, l: usize, boxes: &[IBox]) -> Result<()> {
                 });
             }
         }
+    }
+    Ok(())
+}
+
+/// Level 0 must cover the whole domain: the partition and every renderer rely on each
+/// point of the domain having data at some level.
+fn check_root_covers_domain(d: &HierarchyDesc) -> Result<()> {
+    let domain = d.geometry.domain;
+    let covered: u64 = d.patches[0]
+        .iter()
+        .map(|b| b.num_cells().unwrap_or(0))
+        .sum();
+    let cells = domain.num_cells().unwrap_or(u64::MAX);
+    if covered != cells {
+        return Err(Error::BadGeometry {
+            origin: d.origin.clone(),
+            what: format!(
+                "level 0 patches cover {covered} of the domain's {cells} cells ({domain}); level 0 must cover the whole domain"
+            ),
+        });
     }
     Ok(())
 }
@@ -206,17 +229,21 @@ mod tests {
 
     #[test]
     fn rejects_improper_nesting() {
-        let partial_root = vec![
-            IBox::new([0; 3], [4, 8, 8]),
-            IBox::new([4, 0, 0], [8, 4, 8]),
+        let level1 = vec![
+            IBox::new([0; 3], [8, 16, 16]),
+            IBox::new([8, 0, 0], [16, 8, 16]),
         ];
-        let d = desc(vec![partial_root, vec![IBox::new([6, 6, 0], [12, 12, 2])]]);
+        let d = desc(vec![
+            root(),
+            level1,
+            vec![IBox::new([12, 12, 0], [20, 20, 2])],
+        ]);
         let e = structure(&d).unwrap_err();
         assert!(
             matches!(
                 e,
                 Error::NotNested {
-                    level: 1,
+                    level: 2,
                     patch: 0,
                     uncovered: 4,
                     ..
@@ -224,6 +251,12 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn rejects_root_with_a_hole() {
+        let d = desc(vec![vec![IBox::new([0; 3], [8, 8, 4])]]);
+        assert!(matches!(structure(&d), Err(Error::BadGeometry { .. })));
     }
 
     #[test]

@@ -1,0 +1,92 @@
+//! The partition (DESIGN §4, paper §4.1 after Kähler & Hege 2002): the domain split into
+//! disjoint blocks, each made only of unrefined cells of one level inside one patch,
+//! arranged in a kD-tree that yields a front-to-back order for any viewpoint.
+//!
+//! **Invariant:** the partition stores boxes and indices, never field data.
+
+mod block;
+mod build;
+mod traverse;
+
+pub use block::Block;
+pub use traverse::Viewpoint;
+
+use crate::Hierarchy;
+
+/// One node of the kD-tree. Splits carry their plane in physical coordinates, so a ray
+/// can be traversed without knowing the levels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Node {
+    /// A split at an integer cell boundary of one level's index space.
+    Split {
+        /// The axis the plane is normal to (0 = x).
+        axis: u8,
+        /// The level whose index space `coord` is in.
+        level: u8,
+        /// The plane's position as a cell boundary index of `level`.
+        coord: i64,
+        /// The plane's physical position.
+        plane: f64,
+        /// The child below the plane (smaller coordinates).
+        low: u32,
+        /// The child above the plane.
+        high: u32,
+    },
+    /// A leaf: one block.
+    Leaf {
+        /// Index into [`Partition::blocks`].
+        block: u32,
+    },
+}
+
+/// The kD-tree of disjoint same-level blocks.
+#[derive(Clone, Debug)]
+pub struct Partition {
+    nodes: Vec<Node>,
+    blocks: Vec<Block>,
+    root: u32,
+    prob_lo: [f64; 3],
+    prob_hi: [f64; 3],
+    dx: Vec<[f64; 3]>,
+}
+
+impl Partition {
+    /// Build the partition of `h`'s domain.
+    pub fn build(h: &Hierarchy) -> Partition {
+        build::build(h)
+    }
+
+    /// All nodes; [`Partition::root`] is the entry point.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// Index of the root node.
+    pub fn root(&self) -> u32 {
+        self.root
+    }
+
+    /// The leaves' blocks.
+    pub fn blocks(&self) -> &[Block] {
+        &self.blocks
+    }
+
+    /// Physical bounds `(lo, hi)` of a block.
+    pub fn block_bounds(&self, b: &Block) -> ([f64; 3], [f64; 3]) {
+        let dx = self.dx[b.level as usize];
+        (
+            [0, 1, 2].map(|a| self.prob_lo[a] + b.bx.lo[a] as f64 * dx[a]),
+            [0, 1, 2].map(|a| self.prob_lo[a] + b.bx.hi[a] as f64 * dx[a]),
+        )
+    }
+
+    /// Physical bounds of the whole domain.
+    pub fn domain_bounds(&self) -> ([f64; 3], [f64; 3]) {
+        (self.prob_lo, self.prob_hi)
+    }
+
+    /// Cell spacing of each level.
+    pub fn level_dx(&self) -> &[[f64; 3]] {
+        &self.dx
+    }
+}
