@@ -8,6 +8,8 @@ mod block;
 mod build;
 mod traverse;
 
+pub use traverse::clip_ray_to_box;
+
 pub use block::Block;
 pub use traverse::Viewpoint;
 
