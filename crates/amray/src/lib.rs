@@ -17,6 +17,7 @@
 
 mod error;
 pub mod hierarchy;
+pub mod image;
 pub mod io;
 pub mod partition;
 pub mod synth;
@@ -26,3 +27,4 @@ pub use error::{Error, Result};
 pub use hierarchy::{
     Centering, FieldArray, FieldSource, Geometry, Hierarchy, HierarchyDesc, IBox, Level, Patch,
 };
+pub use image::Image;

@@ -1,0 +1,74 @@
+//! Rendered images: linear, unclamped float radiance plus per-channel transmittance per
+//! pixel (DESIGN §5), row 0 at the top. Tone mapping happens only when writing 8-bit files.
+
+/// A rendered image: `width * height` pixels, row-major, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    width: u32,
+    height: u32,
+    radiance: Vec<[f32; 3]>,
+    transmittance: Vec<[f32; 3]>,
+}
+
+impl Image {
+    /// A black, fully transparent image (radiance 0, transmittance 1).
+    pub fn new(width: u32, height: u32) -> Image {
+        let n = width as usize * height as usize;
+        Image {
+            width,
+            height,
+            radiance: vec![[0.0; 3]; n],
+            transmittance: vec![[1.0; 3]; n],
+        }
+    }
+
+    /// An image from its pixel arrays (each `width * height` long).
+    pub fn from_parts(
+        width: u32,
+        height: u32,
+        radiance: Vec<[f32; 3]>,
+        transmittance: Vec<[f32; 3]>,
+    ) -> Image {
+        let n = width as usize * height as usize;
+        assert!(
+            radiance.len() == n && transmittance.len() == n,
+            "pixel arrays match the size"
+        );
+        Image {
+            width,
+            height,
+            radiance,
+            transmittance,
+        }
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Linear radiance per pixel (R, G, B), row 0 at the top.
+    pub fn radiance(&self) -> &[[f32; 3]] {
+        &self.radiance
+    }
+
+    /// Transmittance per pixel and channel: the fraction of background light let through.
+    pub fn transmittance(&self) -> &[[f32; 3]] {
+        &self.transmittance
+    }
+
+    /// Radiance of pixel `(x, y)`, `y = 0` at the top.
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 3] {
+        self.radiance[y as usize * self.width as usize + x as usize]
+    }
+
+    /// Transmittance of pixel `(x, y)`.
+    pub fn pixel_transmittance(&self, x: u32, y: u32) -> [f32; 3] {
+        self.transmittance[y as usize * self.width as usize + x as usize]
+    }
+}
