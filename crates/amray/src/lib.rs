@@ -15,6 +15,8 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod brick;
+pub mod camera;
 mod error;
 pub mod hierarchy;
 pub mod image;

@@ -73,9 +73,9 @@ fn random_ray(rng: &mut SplitMix, part: &Partition) -> ([f64; 3], [f64; 3]) {
     if rng.unit() < 0.2 {
         // Axis-aligned rays exercise the d == 0 paths.
         let keep = rng.range(0, 3) as usize;
-        for a in 0..3 {
+        for (a, v) in d.iter_mut().enumerate() {
             if a != keep {
-                d[a] = 0.0;
+                *v = 0.0;
             }
         }
         if d[keep] == 0.0 {

@@ -1,0 +1,143 @@
+//! One field's values on every patch, loaded once, with point lookups by level and
+//! index that fall back to coarser levels: what ghost layers and dangling nodes are
+//! filled from.
+
+use rayon::prelude::*;
+
+use crate::hierarchy::BoxIndex;
+use crate::{Centering, Hierarchy, IBox, Result};
+
+/// A field's data on all patches of a hierarchy, plus per-level patch indices.
+pub struct LevelData<'h> {
+    pub(super) h: &'h Hierarchy,
+    pub(super) values: Vec<Vec<Vec<f32>>>,
+    pub(super) index: Vec<BoxIndex>,
+}
+
+impl<'h> LevelData<'h> {
+    /// Read field `field` of every patch (in parallel).
+    pub fn load(h: &'h Hierarchy, field: usize) -> Result<LevelData<'h>> {
+        let values = h
+            .levels()
+            .iter()
+            .enumerate()
+            .map(|(l, lev)| {
+                (0..lev.patches().len())
+                    .into_par_iter()
+                    .map(|p| h.read_field_native(l, p, field).map(|a| a.into_f32()))
+                    .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let index = h
+            .levels()
+            .iter()
+            .map(|lev| BoxIndex::new(&lev.patches().iter().map(|p| p.bx).collect::<Vec<_>>()))
+            .collect();
+        Ok(LevelData { h, values, index })
+    }
+
+    /// The box of samples a patch holds (its cells, or its vertices as a box one larger).
+    pub(super) fn sample_box(&self, bx: &IBox) -> IBox {
+        match self.h.centering() {
+            Centering::Cell => *bx,
+            Centering::Vertex => IBox::new(bx.lo, bx.hi.map(|v| v + 1)),
+        }
+    }
+
+    /// Patches of level `l` whose sample boxes may intersect `q`.
+    pub(super) fn candidates(&self, l: usize, q: &IBox) -> Vec<usize> {
+        // Vertex boxes reach one past the cell box: widen the query to match.
+        let q = match self.h.centering() {
+            Centering::Cell => *q,
+            Centering::Vertex => IBox::new(q.lo.map(|v| v - 1), q.hi),
+        };
+        self.index[l].candidates(&q)
+    }
+
+    /// The stored sample at index `q` of level `l`, if a level-`l` patch holds it.
+    pub(super) fn stored(&self, l: usize, q: [i64; 3]) -> Option<f32> {
+        let cell = IBox::new(q, q.map(|v| v + 1));
+        let patches = self.h.levels()[l].patches();
+        self.candidates(l, &cell).into_iter().find_map(|p| {
+            let sb = self.sample_box(&patches[p].bx);
+            sb.contains(q)
+                .then(|| self.values[l][p][sb.linear_index(q)])
+        })
+    }
+
+    /// True when every cell around vertex `v` of level `l` inside the domain is covered
+    /// by a level-`l` patch, i.e. `v` is not on a coarse–fine interface.
+    pub(super) fn vertex_interior(&self, l: usize, v: [i64; 3]) -> bool {
+        let around =
+            IBox::new(v.map(|x| x - 1), v.map(|x| x + 1)).intersect(&self.h.levels()[l].domain());
+        let covered: u64 = self.index[l]
+            .candidates(&around)
+            .into_iter()
+            .map(|p| {
+                self.h.levels()[l].patches()[p]
+                    .bx
+                    .intersect(&around)
+                    .num_cells()
+                    .unwrap_or(0)
+            })
+            .sum();
+        covered == around.num_cells().unwrap_or(0)
+    }
+
+    /// The value at cell `q` of level `l` (cell-centred data), clamped to the domain; a
+    /// cell no level-`l` patch holds is interpolated trilinearly from the coarser level.
+    pub fn cell_value(&self, l: usize, q: [i64; 3]) -> f32 {
+        let dom = self.h.levels()[l].domain();
+        let q = [0, 1, 2].map(|a| q[a].clamp(dom.lo[a], dom.hi[a] - 1));
+        if let Some(v) = self.stored(l, q) {
+            return v;
+        }
+        // Level 0 covers the domain (validated), so l > 0 here.
+        let r = self.h.levels()[l - 1]
+            .ratio_to_next()
+            .expect("a finer level has a ratio");
+        let u = [0, 1, 2].map(|a| (q[a] as f64 + 0.5) / r[a] as f64 - 0.5);
+        self.trilinear(u, |c| self.cell_value(l - 1, c))
+    }
+
+    /// The value at vertex `v` of level `l` (vertex-centred data). Vertices on a
+    /// coarse–fine interface take the coarser level's interpolated value, so that the
+    /// fine face matches the coarse cell's face and no crack opens (paper §4.1).
+    pub fn vertex_value(&self, l: usize, v: [i64; 3]) -> f32 {
+        let dom = self.h.levels()[l].domain();
+        let v = [0, 1, 2].map(|a| v[a].clamp(dom.lo[a], dom.hi[a]));
+        if (l == 0 || self.vertex_interior(l, v))
+            && let Some(x) = self.stored(l, v)
+        {
+            return x;
+        }
+        if l == 0 {
+            // Unreachable for a validated hierarchy: level 0 holds every domain vertex.
+            return 0.0;
+        }
+        let r = self.h.levels()[l - 1]
+            .ratio_to_next()
+            .expect("a finer level has a ratio");
+        let u = [0, 1, 2].map(|a| v[a] as f64 / r[a] as f64);
+        self.trilinear(u, |c| self.vertex_value(l - 1, c))
+    }
+
+    /// Trilinear interpolation at continuous sample index `u` of values given by `at`,
+    /// skipping neighbours whose weight is zero (so exact sample positions never read
+    /// outside the data).
+    fn trilinear(&self, u: [f64; 3], at: impl Fn([i64; 3]) -> f32) -> f32 {
+        let i0 = u.map(|x| x.floor() as i64);
+        let f = [0, 1, 2].map(|a| u[a] - i0[a] as f64);
+        let mut acc = 0.0f64;
+        for corner in 0..8 {
+            let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];
+            let w: f64 = (0..3)
+                .map(|a| if o[a] == 1 { f[a] } else { 1.0 - f[a] })
+                .product();
+            if w != 0.0 {
+                acc += w * at([0, 1, 2].map(|a| i0[a] + o[a] as i64)) as f64;
+            }
+        }
+        acc as f32
+    }
+}

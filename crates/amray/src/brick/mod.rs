@@ -1,0 +1,179 @@
+//! Bricks (DESIGN §2, §5): per-block sample arrays with a ghost layer, so that sampling
+//! inside a block never looks outside its own array and no seam appears at patch or
+//! level boundaries.
+//!
+//! Cell-centred bricks hold the block's cells grown by `ghost` cells; ghosts come from
+//! same-level patches where they exist, else from the coarser level interpolated
+//! trilinearly, and are clamped (edge values repeated) outside the domain.
+//! Vertex-centred bricks hold the block's vertices; vertices on a coarse–fine interface
+//! (dangling nodes) take the coarser level's interpolated values.
+
+mod level_data;
+
+pub use level_data::LevelData;
+
+use rayon::prelude::*;
+
+use crate::partition::{Block, Partition};
+use crate::{Centering, Hierarchy, IBox, Result};
+
+/// The samples of one block.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Brick {
+    /// Index box of the samples (cells grown by the ghost layer, or vertices) in the
+    /// block's level.
+    pub samples: IBox,
+    /// Sample values, x fastest.
+    pub values: Vec<f32>,
+    /// Smallest sample value (NaN-free data assumed; NaNs are ignored).
+    pub min: f32,
+    /// Largest sample value.
+    pub max: f32,
+}
+
+impl Brick {
+    /// Samples along each axis.
+    pub fn dims(&self) -> [usize; 3] {
+        self.samples.size().map(|v| v as usize)
+    }
+}
+
+/// Bricks of every block of a partition, for one field.
+#[derive(Clone, Debug)]
+pub struct Bricks {
+    bricks: Vec<Brick>,
+    ghost: i64,
+    centering: Centering,
+}
+
+impl Bricks {
+    /// Build the bricks of field `field` with `ghost` ghost cells (cell-centred data; 1 is
+    /// enough for trilinear sampling, 0 for nearest).
+    pub fn build(h: &Hierarchy, part: &Partition, field: usize, ghost: i64) -> Result<Bricks> {
+        let data = LevelData::load(h, field)?;
+        let bricks = part
+            .blocks()
+            .par_iter()
+            .map(|b| match h.centering() {
+                Centering::Cell => cell_brick(&data, b, ghost),
+                Centering::Vertex => vertex_brick(&data, b),
+            })
+            .collect();
+        Ok(Bricks {
+            bricks,
+            ghost,
+            centering: h.centering(),
+        })
+    }
+
+    /// The brick of block `i`.
+    pub fn get(&self, i: usize) -> &Brick {
+        &self.bricks[i]
+    }
+
+    /// All bricks, in block order.
+    pub fn all(&self) -> &[Brick] {
+        &self.bricks
+    }
+
+    /// Ghost cells around each cell-centred brick.
+    pub fn ghost(&self) -> i64 {
+        self.ghost
+    }
+
+    /// Where the samples sit.
+    pub fn centering(&self) -> Centering {
+        self.centering
+    }
+}
+
+fn finish(samples: IBox, values: Vec<f32>) -> Brick {
+    let (min, max) = values
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    Brick {
+        samples,
+        values,
+        min,
+        max,
+    }
+}
+
+/// Copy what same-level patches hold into `values` over `samples`, marking `filled`.
+fn copy_same_level(
+    data: &LevelData,
+    l: usize,
+    samples: &IBox,
+    values: &mut [f32],
+    filled: &mut [bool],
+) {
+    let patches = data.h.levels()[l].patches();
+    for p in data.candidates(l, samples) {
+        let src_box = data.sample_box(&patches[p].bx);
+        let cut = src_box.intersect(samples);
+        if cut.is_empty() {
+            continue;
+        }
+        let src = &data.values[l][p];
+        for k in cut.lo[2]..cut.hi[2] {
+            for j in cut.lo[1]..cut.hi[1] {
+                let s0 = src_box.linear_index([cut.lo[0], j, k]);
+                let d0 = samples.linear_index([cut.lo[0], j, k]);
+                let n = (cut.hi[0] - cut.lo[0]) as usize;
+                values[d0..d0 + n].copy_from_slice(&src[s0..s0 + n]);
+                filled[d0..d0 + n].fill(true);
+            }
+        }
+    }
+}
+
+fn cell_brick(data: &LevelData, b: &Block, ghost: i64) -> Brick {
+    let l = b.level as usize;
+    let samples = b.bx.grow(ghost);
+    let n = samples.num_cells().unwrap_or(0) as usize;
+    let mut values = vec![0.0f32; n];
+    let mut filled = vec![false; n];
+    copy_same_level(data, l, &samples, &mut values, &mut filled);
+    if filled.iter().any(|f| !f) {
+        for_each_index(&samples, |q, i| {
+            if !filled[i] {
+                values[i] = data.cell_value(l, q);
+            }
+        });
+    }
+    finish(samples, values)
+}
+
+fn vertex_brick(data: &LevelData, b: &Block) -> Brick {
+    let l = b.level as usize;
+    let samples = IBox::new(b.bx.lo, b.bx.hi.map(|v| v + 1));
+    let n = samples.num_cells().unwrap_or(0) as usize;
+    let mut values = vec![0.0f32; n];
+    let mut filled = vec![false; n];
+    copy_same_level(data, l, &samples, &mut values, &mut filled);
+    if l > 0 {
+        // Only vertices on the patch's own boundary can sit on a coarse–fine interface.
+        let patch = data.h.levels()[l].patches()[b.patch as usize].bx;
+        for_each_index(&samples, |v, i| {
+            let on_patch_face = (0..3).any(|a| v[a] == patch.lo[a] || v[a] == patch.hi[a]);
+            if !filled[i] || (on_patch_face && !data.vertex_interior(l, v)) {
+                values[i] = data.vertex_value(l, v);
+            }
+        });
+    }
+    finish(samples, values)
+}
+
+fn for_each_index(bx: &IBox, mut f: impl FnMut([i64; 3], usize)) {
+    let mut i = 0;
+    for k in bx.lo[2]..bx.hi[2] {
+        for j in bx.lo[1]..bx.hi[1] {
+            for x in bx.lo[0]..bx.hi[0] {
+                f([x, j, k], i);
+                i += 1;
+            }
+        }
+    }
+}
