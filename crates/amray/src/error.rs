@@ -48,6 +48,16 @@ pub enum Error {
         /// Length of the file.
         len: u64,
     },
+    /// Two files of one dataset (or two parts of one file) disagree about the same thing.
+    #[error("{path}: disagrees with {other}: {what}")]
+    Inconsistent {
+        /// The file in which the disagreement was found.
+        path: PathBuf,
+        /// The file it disagrees with.
+        other: PathBuf,
+        /// What differs, with both values.
+        what: String,
+    },
     /// A box is too large to hold in memory (or its cell count overflows).
     #[error(
         "{origin}: level {level} patch {patch}: box {bx} has too many cells ({cells}); the limit is {limit}"
