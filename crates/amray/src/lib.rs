@@ -21,6 +21,7 @@ mod error;
 pub mod hierarchy;
 pub mod image;
 pub mod io;
+pub mod optics;
 pub mod partition;
 pub mod synth;
 pub mod testing;

@@ -1,0 +1,207 @@
+//! Compiled optics: a transfer function turned into a look-up table over the mapped
+//! value, evaluated per sample by the renderers, plus the range test that empty-space
+//! skipping relies on.
+
+use super::{Colormap, Scale, TransferFunction};
+use crate::Result;
+
+/// Entries of the colormap table; linear interpolation between them.
+const TABLE_SIZE: usize = 1024;
+
+/// Emission and extinction of one sample, per channel (R, G, B).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Emission ε per unit length.
+    pub emission: [f32; 3],
+    /// Extinction κ per unit length.
+    pub extinction: [f32; 3],
+}
+
+/// A transfer function ready to evaluate.
+#[derive(Clone, Debug)]
+pub enum Optics {
+    /// ε = v, κ = 0.
+    Projection,
+    /// Table of `(ε_R, ε_G, ε_B, κ)` over the mapped value.
+    Table(Table),
+}
+
+/// The colormap table and its mapping.
+#[derive(Clone, Debug)]
+pub struct Table {
+    log: bool,
+    lo: f32,
+    inv_span: f32,
+    entries: Vec<[f32; 4]>,
+    /// `visible_before[i]` = number of entries before `i` with any ε or κ; answers
+    /// "is this range invisible" in O(1).
+    visible_before: Vec<u32>,
+}
+
+impl Optics {
+    /// Compile `tf` for a field whose values span `field_range`, in a domain whose
+    /// largest extent is `domain_length`.
+    pub fn compile(
+        tf: &TransferFunction,
+        field_range: [f64; 2],
+        domain_length: f64,
+    ) -> Result<Optics> {
+        let c = match tf {
+            TransferFunction::Projection => return Ok(Optics::Projection),
+            TransferFunction::Colormap(c) => c,
+        };
+        let cmap = Colormap::by_name(&c.colormap)?;
+        let [mut lo, mut hi] = c.range.unwrap_or(field_range);
+        let log = c.scale == Scale::Log;
+        if log {
+            // A log scale cannot start at or below zero: start six decades under the top.
+            if lo <= 0.0 {
+                lo = hi * 1e-6;
+            }
+            (lo, hi) = (lo.log10(), hi.log10());
+        }
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let kappa_unit = c.opacity_scale / domain_length;
+        let entries: Vec<[f32; 4]> = (0..TABLE_SIZE)
+            .map(|i| {
+                let t = i as f64 / (TABLE_SIZE - 1) as f64;
+                let kappa = c.opacity.eval(t) * kappa_unit;
+                let rgb = cmap.eval(t);
+                [
+                    (rgb[0] as f64 * kappa) as f32,
+                    (rgb[1] as f64 * kappa) as f32,
+                    (rgb[2] as f64 * kappa) as f32,
+                    kappa as f32,
+                ]
+            })
+            .collect();
+        let mut visible_before = Vec::with_capacity(TABLE_SIZE + 1);
+        let mut n = 0u32;
+        for e in &entries {
+            visible_before.push(n);
+            n += e.iter().any(|&v| v != 0.0) as u32;
+        }
+        visible_before.push(n);
+        Ok(Optics::Table(Table {
+            log,
+            lo: lo as f32,
+            inv_span: (1.0 / span) as f32,
+            entries,
+            visible_before,
+        }))
+    }
+
+    /// Emission and extinction of a sample of value `v`.
+    #[inline]
+    pub fn eval(&self, v: f32) -> Sample {
+        match self {
+            Optics::Projection => Sample {
+                emission: [v; 3],
+                extinction: [0.0; 3],
+            },
+            Optics::Table(t) => {
+                let e = t.lookup(v);
+                Sample {
+                    emission: [e[0], e[1], e[2]],
+                    extinction: [e[3]; 3],
+                }
+            }
+        }
+    }
+
+    /// True when every value in `[min, max]` has zero emission and zero extinction, so a
+    /// region whose samples lie in that range can be skipped without changing the image.
+    pub fn is_invisible(&self, min: f32, max: f32) -> bool {
+        match self {
+            Optics::Projection => min == 0.0 && max == 0.0,
+            Optics::Table(t) => {
+                let (a, b) = (t.position(min), t.position(max));
+                let i0 = a.floor() as usize;
+                let i1 = (b.ceil() as usize).min(TABLE_SIZE - 1);
+                t.visible_before[i1 + 1] == t.visible_before[i0]
+            }
+        }
+    }
+}
+
+impl Table {
+    /// Continuous table position of `v`, clamped to the table.
+    #[inline]
+    fn position(&self, v: f32) -> f32 {
+        let m = if self.log {
+            if v > 0.0 {
+                v.log10()
+            } else {
+                f32::NEG_INFINITY
+            }
+        } else {
+            v
+        };
+        let t = ((m - self.lo) * self.inv_span).clamp(0.0, 1.0);
+        // NaN (from NaN data) maps to the table's start rather than poisoning the ray.
+        if t.is_nan() {
+            0.0
+        } else {
+            t * (TABLE_SIZE - 1) as f32
+        }
+    }
+
+    #[inline]
+    fn lookup(&self, v: f32) -> [f32; 4] {
+        let x = self.position(v);
+        let i = (x as usize).min(TABLE_SIZE - 2);
+        let f = x - i as f32;
+        let (a, b) = (self.entries[i], self.entries[i + 1]);
+        [0, 1, 2, 3].map(|c| a[c] + f * (b[c] - a[c]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{ColormapTf, Opacity};
+    use super::*;
+
+    fn tf(opacity: Opacity, scale: Scale) -> TransferFunction {
+        TransferFunction::Colormap(ColormapTf {
+            opacity,
+            scale,
+            ..ColormapTf::default()
+        })
+    }
+
+    #[test]
+    fn projection_emits_the_value() {
+        let o = Optics::compile(&TransferFunction::Projection, [0.0, 1.0], 1.0).unwrap();
+        assert_eq!(o.eval(2.5).emission, [2.5; 3]);
+        assert_eq!(o.eval(2.5).extinction, [0.0; 3]);
+    }
+
+    #[test]
+    fn opacity_scales_with_domain_and_emission_is_colour_times_kappa() {
+        let o = Optics::compile(&tf(Opacity::default(), Scale::Linear), [0.0, 10.0], 2.0).unwrap();
+        let s = o.eval(10.0);
+        assert!((s.extinction[0] - 5.0).abs() < 1e-5, "{s:?}");
+        let rgb = Colormap::by_name("viridis").unwrap().eval(1.0);
+        assert!((s.emission[0] - rgb[0] * 5.0).abs() < 1e-4);
+        assert_eq!(o.eval(0.0).extinction[0], 0.0);
+    }
+
+    #[test]
+    fn invisible_ranges_follow_the_opacity_curve() {
+        let opacity = Opacity::Linear {
+            points: vec![[0.0, 0.0], [0.5, 0.0], [0.6, 1.0]],
+        };
+        let o = Optics::compile(&tf(opacity, Scale::Linear), [0.0, 1.0], 1.0).unwrap();
+        assert!(o.is_invisible(0.0, 0.45));
+        assert!(!o.is_invisible(0.0, 0.55));
+        assert!(!o.is_invisible(0.7, 0.9));
+    }
+
+    #[test]
+    fn log_scale_maps_decades_evenly() {
+        let o = Optics::compile(&tf(Opacity::default(), Scale::Log), [1.0, 100.0], 1.0).unwrap();
+        let mid = o.eval(10.0).extinction[0];
+        assert!((mid - 5.0).abs() < 1e-2, "{mid}");
+        assert_eq!(o.eval(-1.0).extinction[0], 0.0);
+    }
+}
