@@ -196,6 +196,26 @@ pub enum Error {
         /// The names that exist.
         choices: Vec<String>,
     },
+    /// An output path's extension names no image format that can be written.
+    #[error("{path}: unknown image format {extension:?}; choose one of: {}", choices.join(", "))]
+    UnknownImageFormat {
+        /// The output path.
+        path: PathBuf,
+        /// Its extension as given (empty when it has none).
+        extension: String,
+        /// The extensions that can be written.
+        choices: Vec<String>,
+    },
+    /// An encoder failed to turn an image into file bytes.
+    #[error("{path}: cannot encode {format}: {source}")]
+    Encode {
+        /// The output file.
+        path: PathBuf,
+        /// The file format ("PNG", "OpenEXR", ...).
+        format: &'static str,
+        /// What the encoder said.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
 }
 
 impl Error {

@@ -1,5 +1,22 @@
 //! Rendered images: linear, unclamped float radiance plus per-channel transmittance per
 //! pixel (DESIGN §5), row 0 at the top. Tone mapping happens only when writing 8-bit files.
+//!
+//! Output: [`write_image`] picks the format from the extension; [`write_png`] (tone-mapped
+//! 8-bit, see [`ToneMap`]), [`write_exr`] (float radiance and transmittance) and
+//! [`write_npy`] (float radiance) write one format each. Every writer encodes in memory
+//! and then writes atomically, so a failed or interrupted write leaves no partial file.
+
+mod exr;
+mod format;
+mod npy;
+mod png;
+mod tone_map;
+
+pub use exr::{EXR_CHANNELS, write_exr};
+pub use format::{ImageFormat, write_image};
+pub use npy::write_npy;
+pub use png::write_png;
+pub use tone_map::{ToneMap, to_rgb8};
 
 /// A rendered image: `width * height` pixels, row-major, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
