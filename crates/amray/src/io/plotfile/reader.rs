@@ -54,6 +54,14 @@ fn read_level(
     level: &LevelHeader,
 ) -> Result<Vec<FabLoc>> {
     let cell_h = dir.join(format!("{}_H", level.cell_path));
+    if !cell_h.is_file() {
+        let what = format!(
+            "missing: the Header (line {}) names {} for level {l}",
+            level.line, level.cell_path
+        );
+        let e = std::io::Error::new(std::io::ErrorKind::NotFound, what);
+        return Err(Error::io(&cell_h, e));
+    }
     let text = read_text(&cell_h)?;
     let c = CellHeader::parse(&text).map_err(|f| f.at(&cell_h))?;
     let mismatch = |what: String| Error::Inconsistent {
@@ -63,7 +71,7 @@ fn read_level(
     };
     if c.boxes.len() != level.grids.len() {
         return Err(mismatch(format!(
-            "line {}: {} boxes, but the Header gives level {l} (line {}) {} grids",
+            "line {} lists {} boxes for level {l}, but the Header (line {}) gives it {} grids",
             c.boxes_line,
             c.boxes.len(),
             level.line,
@@ -151,4 +159,78 @@ fn check_grid_bounds(h: &Hierarchy, hdr: &PlotHeader, header: &Path, dir: &Path)
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::FieldArray;
+    use crate::io::plotfile::real_format::RealFormat;
+
+    const HEADER: &str = "HyperCLaw-V1.1\n1\nrho\n3\n0\n0\n0 0 0\n1 1 1\n\n\
+        ((0,0,0) (1,1,1) (0,0,0))\n0\n0.5 0.5 0.5\n0\n0\n0 1 0\n0\n0 1\n0 1\n0 1\nLevel_0/Cell\n";
+
+    /// A 2³ single-patch plotfile stored with one ghost cell around it (4³ values,
+    /// value = stored index), at byte `offset` of its data file.
+    fn ghost_plotfile(dir: &Path, cell_h: &str, fab_header: bool, offset: usize) {
+        std::fs::create_dir_all(dir.join("Level_0")).unwrap();
+        std::fs::write(dir.join("Header"), HEADER).unwrap();
+        std::fs::write(dir.join("Level_0/Cell_H"), cell_h).unwrap();
+        let mut data = vec![b'#'; offset];
+        if fab_header {
+            let h = super::super::fab::FabHeader {
+                format: RealFormat::F64_LE,
+                bx: IBox::new([-1; 3], [3; 3]),
+                ncomp: 1,
+            };
+            data.extend_from_slice(h.to_line().as_bytes());
+        }
+        data.extend((0..64).flat_map(|v| f64::from(v).to_le_bytes()));
+        std::fs::write(dir.join("Level_0/Cell_D_00000"), data).unwrap();
+    }
+
+    fn interior() -> FieldArray {
+        let mut v = Vec::new();
+        for k in 1..3 {
+            for j in 1..3 {
+                for i in 1..3 {
+                    v.push(f64::from(i + 4 * (j + 4 * k)));
+                }
+            }
+        }
+        FieldArray::F64(v)
+    }
+
+    #[test]
+    fn ghost_cells_are_cut_away() {
+        let dir = tempfile::tempdir().unwrap();
+        let cell_h = "1\n0\n1\n(1,1,1)\n(1 0\n((0,0,0) (1,1,1) (0,0,0))\n)\n1\n\
+            FabOnDisk: Cell_D_00000 5\n\n1,1\n0,\n\n1,1\n63,\n";
+        ghost_plotfile(dir.path(), cell_h, true, 5);
+        let h = read(dir.path()).unwrap();
+        assert_eq!(h.read_field_native(0, 0, 0).unwrap(), interior());
+    }
+
+    #[test]
+    fn no_fab_header_versions_read_raw_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let cell_h = format!(
+            "2\n0\n1\n1\n(1 0\n((0,0,0) (1,1,1) (0,0,0))\n)\n1\n\
+             FabOnDisk: Cell_D_00000 16\n\n{}\n",
+            RealFormat::F64_LE.descriptor()
+        );
+        ghost_plotfile(dir.path(), &cell_h, false, 16);
+        let h = read(dir.path()).unwrap();
+        assert_eq!(h.read_field_native(0, 0, 0).unwrap(), interior());
+    }
+
+    #[test]
+    fn a_fab_box_without_its_ghosts_is_inconsistent() {
+        let dir = tempfile::tempdir().unwrap();
+        let cell_h = "1\n0\n1\n0\n(1 0\n((0,0,0) (1,1,1) (0,0,0))\n)\n1\n\
+            FabOnDisk: Cell_D_00000 0\n\n1,1\n0,\n\n1,1\n63,\n";
+        ghost_plotfile(dir.path(), cell_h, true, 0);
+        let e = read(dir.path()).unwrap().validate_data().unwrap_err();
+        assert!(matches!(e, Error::Inconsistent { .. }), "{e}");
+    }
 }

@@ -320,4 +320,72 @@ mod tests {
             Err(Error::UnknownName { .. })
         ));
     }
+
+    fn all_values(h: &Hierarchy) -> Vec<FieldArray> {
+        let lev = |l: usize| h.levels()[l].patches().len();
+        (0..h.levels().len())
+            .flat_map(|l| (0..lev(l)).map(move |p| (l, p)))
+            .flat_map(|(l, p)| (0..h.fields().len()).map(move |f| (l, p, f)))
+            .map(|(l, p, f)| h.read_field_native(l, p, f).unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn packs_fabs_into_files_of_bounded_size() {
+        let fixture =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/three_level_mixed_f32_be");
+        let h = crate::io::plotfile::read(&fixture).unwrap();
+        let out = tempfile::tempdir().unwrap();
+        let count = |dir: &Path| fs::read_dir(dir.join("Level_1")).unwrap().count();
+        // One file per FAB (several files per level), then all FABs in one file.
+        for (limit, files) in [(1, 3), (u64::MAX, 2)] {
+            let dir = out.path().join(format!("limit{limit}"));
+            write_with_file_limit(&h, &dir, Precision::F32, limit).unwrap();
+            assert_eq!(count(&dir), files, "Cell_H and data files");
+            let back = crate::io::plotfile::read(&dir).unwrap();
+            assert_eq!(all_values(&h), all_values(&back));
+        }
+        let packed = out.path().join(format!("limit{}/Level_1/Cell_H", u64::MAX));
+        let packed = fs::read_to_string(packed).unwrap();
+        assert!(packed.contains("FabOnDisk: Cell_D_00000 0\nFabOnDisk: Cell_D_00000 "));
+    }
+
+    #[derive(Debug)]
+    struct Ones;
+
+    impl crate::FieldSource for Ones {
+        fn read(&self, _: usize, _: usize, _: usize) -> Result<FieldArray> {
+            Ok(FieldArray::F32(vec![1.0; 8]))
+        }
+    }
+
+    #[test]
+    fn refuses_what_a_plotfile_cannot_hold() {
+        let desc = |ratio: [i64; 3], field: &str| crate::HierarchyDesc {
+            origin: "test".into(),
+            geometry: crate::Geometry {
+                prob_lo: [0.0; 3],
+                prob_hi: [1.0; 3],
+                domain: crate::IBox::new([0; 3], [2; 3]),
+            },
+            ratios: vec![ratio],
+            patches: vec![
+                vec![crate::IBox::new([0; 3], [2; 3])],
+                vec![crate::IBox::new([0; 3], [2; 3])],
+            ],
+            fields: vec![field.into()],
+            centering: Centering::Cell,
+            time: 0.0,
+        };
+        let make = |d| Hierarchy::new(d, std::sync::Arc::new(Ones)).unwrap();
+        let out = tempfile::tempdir().unwrap();
+        let dir = out.path().join("plt");
+        write(&make(desc([2, 2, 2], "rho")), &dir, Precision::F32).unwrap();
+        let e = write(&make(desc([2, 2, 1], "rho")), &dir, Precision::F32).unwrap_err();
+        assert!(e.to_string().contains("isotropic"), "{e}");
+        let e = write(&make(desc([2; 3], "a\nb")), &dir, Precision::F32).unwrap_err();
+        assert!(e.to_string().contains("field name"), "{e}");
+        // The refused writes left the earlier plotfile as it was.
+        assert_eq!(crate::io::plotfile::read(&dir).unwrap().fields(), ["rho"]);
+    }
 }

@@ -1,0 +1,3 @@
+//! Helpers shared by the integration tests of `amray`.
+
+pub mod bad_plotfiles;
