@@ -20,9 +20,11 @@ pub mod camera;
 mod error;
 pub mod hierarchy;
 pub mod image;
+pub mod integrator;
 pub mod io;
 pub mod optics;
 pub mod partition;
+pub mod render;
 pub mod synth;
 pub mod testing;
 

@@ -85,7 +85,8 @@ impl<'h> LevelData<'h> {
     }
 
     /// The value at cell `q` of level `l` (cell-centred data), clamped to the domain; a
-    /// cell no level-`l` patch holds is interpolated trilinearly from the coarser level.
+    /// cell no level-`l` patch holds is interpolated trilinearly from the coarser level
+    /// (extrapolated linearly where the coarse stencil would leave the domain).
     pub fn cell_value(&self, l: usize, q: [i64; 3]) -> f32 {
         let dom = self.h.levels()[l].domain();
         let q = [0, 1, 2].map(|a| q[a].clamp(dom.lo[a], dom.hi[a] - 1));
@@ -97,7 +98,21 @@ impl<'h> LevelData<'h> {
             .ratio_to_next()
             .expect("a finer level has a ratio");
         let u = [0, 1, 2].map(|a| (q[a] as f64 + 0.5) / r[a] as f64 - 0.5);
-        self.trilinear(u, |c| self.cell_value(l - 1, c))
+        // Near the domain boundary the coarse stencil would leave the domain; shift it
+        // inward and extrapolate linearly instead (at most half a coarse cell), so that
+        // linear fields stay exact up to the boundary cells themselves.
+        let coarse = self.h.levels()[l - 1].domain();
+        let i0 = [0, 1, 2].map(|a| {
+            (u[a].floor() as i64).clamp(coarse.lo[a], (coarse.hi[a] - 2).max(coarse.lo[a]))
+        });
+        let f = [0, 1, 2].map(|a| {
+            if coarse.hi[a] - coarse.lo[a] < 2 {
+                0.0
+            } else {
+                u[a] - i0[a] as f64
+            }
+        });
+        self.weighted(i0, f, |c| self.cell_value(l - 1, c))
     }
 
     /// The value at vertex `v` of level `l` (vertex-centred data). Vertices on a
@@ -128,6 +143,12 @@ impl<'h> LevelData<'h> {
     fn trilinear(&self, u: [f64; 3], at: impl Fn([i64; 3]) -> f32) -> f32 {
         let i0 = u.map(|x| x.floor() as i64);
         let f = [0, 1, 2].map(|a| u[a] - i0[a] as f64);
+        self.weighted(i0, f, at)
+    }
+
+    /// Trilinear weights from corner `i0` with fractions `f` (outside `[0, 1]`
+    /// extrapolates).
+    fn weighted(&self, i0: [i64; 3], f: [f64; 3], at: impl Fn([i64; 3]) -> f32) -> f32 {
         let mut acc = 0.0f64;
         for corner in 0..8 {
             let o = [corner & 1, (corner >> 1) & 1, (corner >> 2) & 1];

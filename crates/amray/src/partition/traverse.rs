@@ -74,7 +74,7 @@ impl Partition {
                     ..
                 } => {
                     let (oa, da) = (o[axis as usize], d[axis as usize]);
-                    let low_is_near = oa < plane || (oa == plane && da <= 0.0);
+                    let low_is_near = oa < plane || (oa == plane && da < 0.0);
                     let (near, far) = if low_is_near {
                         (low, high)
                     } else {

@@ -1,0 +1,50 @@
+//! Settings shared by every renderer, and what a render reports about itself.
+
+use serde::{Deserialize, Serialize};
+
+/// How samples are reconstructed from the data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// The value of the cell containing the point (exact for piecewise-constant data).
+    Nearest,
+    /// Trilinear interpolation between sample points (cell centres or vertices).
+    #[default]
+    Trilinear,
+}
+
+/// Sampling settings of a render.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RenderOptions {
+    /// Step `s` in units of the level's smallest cell size: `h_l = s · dx_l`.
+    pub step: f64,
+    /// Sample reconstruction.
+    pub interpolation: Interpolation,
+    /// Stop a ray once `1 − max_c T_c` reaches this opacity.
+    pub termination: f64,
+    /// Skip blocks whose value range is invisible under the transfer function.
+    pub skip_empty: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> RenderOptions {
+        RenderOptions {
+            step: 0.5,
+            interpolation: Interpolation::Trilinear,
+            termination: 0.99,
+            skip_empty: true,
+        }
+    }
+}
+
+/// What a render did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    /// Samples taken (field look-ups).
+    pub samples: u64,
+    /// Block visits skipped as invisible.
+    pub skipped: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
