@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::Geometry;
+use crate::{Error, Geometry, Result};
 
 /// How rays are made from pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,13 +137,27 @@ impl Camera {
 
     /// Prepare the camera for a `width` x `height` image. Fails only when the position
     /// equals the look-at point; an up vector parallel to the view is replaced.
-    pub fn frame(&self, width: u32, height: u32) -> Result<Frame, String> {
+    pub fn frame(&self, width: u32, height: u32) -> Result<Frame> {
+        let bad = |what: String| Err(Error::InvalidScene { what });
         let view = sub(self.look_at, self.position);
         let dist = norm(view);
         if !(dist > 0.0 && dist.is_finite()) {
-            return Err(format!(
-                "camera position {:?} and look-at {:?} must differ",
+            return bad(format!(
+                "camera position {:?} and look-at {:?} must be finite and differ",
                 self.position, self.look_at
+            ));
+        }
+        if width == 0 || height == 0 {
+            return bad(format!("image size {width}x{height} has no pixels"));
+        }
+        let lens_ok = match self.lens {
+            Lens::Perspective { fov_y } => fov_y > 0.0 && fov_y < 180.0,
+            Lens::Orthographic { width } => width > 0.0 && width.is_finite(),
+        };
+        if !lens_ok {
+            return bad(format!(
+                "lens {:?}: the field of view must be in (0, 180) degrees and the orthographic width positive",
+                self.lens
             ));
         }
         let forward = view.map(|v| v / dist);

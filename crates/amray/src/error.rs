@@ -186,6 +186,12 @@ pub enum Error {
         /// The names that exist.
         available: Vec<String>,
     },
+    /// A scene (camera, image size, render settings) cannot be rendered.
+    #[error("invalid scene: {what}")]
+    InvalidScene {
+        /// What is wrong.
+        what: String,
+    },
     /// A name given by the user (preset, option value) is not known.
     #[error("unknown {kind} {name:?}; choose one of: {}", choices.join(", "))]
     UnknownName {

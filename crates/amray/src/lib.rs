@@ -25,6 +25,7 @@ pub mod io;
 pub mod optics;
 pub mod partition;
 pub mod render;
+pub mod scene;
 pub mod synth;
 pub mod testing;
 

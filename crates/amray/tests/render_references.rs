@@ -9,7 +9,7 @@ use amray::brick::Bricks;
 use amray::camera::{Axis, Camera, Lens};
 use amray::optics::{ColormapTf, Opacity, Optics, TransferFunction};
 use amray::partition::{Partition, clip_ray_to_box};
-use amray::render::cpu::{self, Scene};
+use amray::render::cpu::{self, Volume};
 use amray::render::{Interpolation, RenderOptions};
 use amray::testing::{AnalyticFn, SplitMix, analytic_hierarchy, random_desc};
 use amray::{Centering, Hierarchy};
@@ -45,8 +45,8 @@ impl Setup {
         }
     }
 
-    fn scene(&self) -> Scene<'_> {
-        Scene {
+    fn volume(&self) -> Volume<'_> {
+        Volume {
             partition: &self.part,
             bricks: &self.bricks,
             optics: &self.optics,
@@ -123,7 +123,7 @@ fn projection_nearest_axis_views_equal_column_integrals() {
             let width = 37;
             let height = Camera::axis_view_height(axis, g, width);
             let frame = Camera::axis_view(axis, g).frame(width, height).unwrap();
-            let (img, _) = cpu::render(&s.scene(), &frame, &opts(Interpolation::Nearest, 0.5));
+            let (img, _) = cpu::render(&s.volume(), &frame, &opts(Interpolation::Nearest, 0.5));
             let (v, _, _) = axis.axes();
             let mut ties = 0;
             for y in 0..height {
@@ -220,7 +220,7 @@ fn constant_field_has_no_seams_for_any_camera() {
             let s = Setup::new(&h, &TransferFunction::Projection, interp);
             for cam in random_cameras(seed, &h) {
                 let frame = cam.frame(24, 20).unwrap();
-                let (img, _) = cpu::render(&s.scene(), &frame, &opts(interp, 0.5));
+                let (img, _) = cpu::render(&s.volume(), &frame, &opts(interp, 0.5));
                 for y in 0..20 {
                     for x in 0..24 {
                         let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
@@ -255,7 +255,7 @@ fn constant_absorption_transmits_exp_minus_kappa_length() {
             for cam in random_cameras(seed + 100, &h) {
                 let frame = cam.frame(16, 16).unwrap();
                 let (img, _) =
-                    cpu::render(&s.scene(), &frame, &opts(Interpolation::Trilinear, step));
+                    cpu::render(&s.volume(), &frame, &opts(Interpolation::Trilinear, step));
                 for y in 0..16 {
                     for x in 0..16 {
                         let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
@@ -298,7 +298,7 @@ fn linear_field_integrates_exactly_across_patches_and_levels() {
                 for step in [0.5, 0.37] {
                     let mut counters = (0, 0);
                     let ray = cpu::integrate_ray(
-                        &s.scene(),
+                        &s.volume(),
                         &opts(Interpolation::Trilinear, step),
                         p,
                         d,
@@ -334,7 +334,7 @@ fn halving_the_step_converges_to_a_fine_reference() {
         let s = Setup::new(&h, &tf, Interpolation::Trilinear);
         let frame = Camera::overview(h.geometry(), 40.0).frame(24, 24).unwrap();
         let render =
-            |step| cpu::render(&s.scene(), &frame, &opts(Interpolation::Trilinear, step)).0;
+            |step| cpu::render(&s.volume(), &frame, &opts(Interpolation::Trilinear, step)).0;
         let reference = render(1.0 / 64.0);
         let err = |step: f64| -> f64 {
             let img = render(step);
@@ -370,9 +370,9 @@ fn empty_space_skipping_does_not_change_the_image() {
         let s = Setup::new(&h, &tf, Interpolation::Trilinear);
         let frame = Camera::overview(h.geometry(), 40.0).frame(20, 20).unwrap();
         let mut o = opts(Interpolation::Trilinear, 0.5);
-        let (with, stats) = cpu::render(&s.scene(), &frame, &o);
+        let (with, stats) = cpu::render(&s.volume(), &frame, &o);
         o.skip_empty = false;
-        let (without, _) = cpu::render(&s.scene(), &frame, &o);
+        let (without, _) = cpu::render(&s.volume(), &frame, &o);
         assert_eq!(with, without, "seed {seed}");
         skipped += stats.skipped;
     }

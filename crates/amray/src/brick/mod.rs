@@ -44,6 +44,7 @@ pub struct Bricks {
     bricks: Vec<Brick>,
     ghost: i64,
     centering: Centering,
+    data_range: [f64; 2],
 }
 
 impl Bricks {
@@ -59,11 +60,33 @@ impl Bricks {
                 Centering::Vertex => vertex_brick(&data, b),
             })
             .collect();
+        let data_range = data
+            .values
+            .par_iter()
+            .flat_map(|level| level.par_iter())
+            .map(|v| {
+                v.iter()
+                    .filter(|x| x.is_finite())
+                    .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &x| {
+                        [r[0].min(x as f64), r[1].max(x as f64)]
+                    })
+            })
+            .reduce(
+                || [f64::INFINITY, f64::NEG_INFINITY],
+                |a, b| [a[0].min(b[0]), a[1].max(b[1])],
+            );
         Ok(Bricks {
             bricks,
             ghost,
             centering: h.centering(),
+            data_range,
         })
+    }
+
+    /// Smallest and largest finite value of the field's stored data (ghosts excluded):
+    /// the default transfer-function range.
+    pub fn data_range(&self) -> [f64; 2] {
+        self.data_range
     }
 
     /// The brick of block `i`.

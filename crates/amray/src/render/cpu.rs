@@ -15,9 +15,9 @@ use crate::{Centering, Image};
 
 const TILE: u32 = 16;
 
-/// Everything a render reads: the partition, one field's bricks and the optics.
+/// What a render draws: the partition, one field's bricks and the optics (yt's render source).
 #[derive(Clone, Copy)]
-pub struct Scene<'a> {
+pub struct Volume<'a> {
     /// The kD-tree of blocks.
     pub partition: &'a Partition,
     /// Bricks of the rendered field, one per block.
@@ -26,8 +26,8 @@ pub struct Scene<'a> {
     pub optics: &'a Optics,
 }
 
-/// Render `scene` through `frame`.
-pub fn render(scene: &Scene, frame: &Frame, opts: &RenderOptions) -> (Image, RenderStats) {
+/// Render `volume` through `frame`.
+pub fn render(volume: &Volume, frame: &Frame, opts: &RenderOptions) -> (Image, RenderStats) {
     let start = std::time::Instant::now();
     let (w, h) = (frame.width(), frame.height());
     let tiles_x = w.div_ceil(TILE);
@@ -36,7 +36,7 @@ pub fn render(scene: &Scene, frame: &Frame, opts: &RenderOptions) -> (Image, Ren
         .into_par_iter()
         .map(|t| {
             render_tile(
-                scene,
+                volume,
                 frame,
                 opts,
                 (t % tiles_x) * TILE,
@@ -65,7 +65,7 @@ pub fn render(scene: &Scene, frame: &Frame, opts: &RenderOptions) -> (Image, Ren
 }
 
 fn render_tile(
-    scene: &Scene,
+    volume: &Volume,
     frame: &Frame,
     opts: &RenderOptions,
     x0: u32,
@@ -78,16 +78,16 @@ fn render_tile(
     for y in y0..y1 {
         for x in x0..x1 {
             let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
-            out.push(cast(scene, frame, opts, o, d, &mut counters));
+            out.push(cast(volume, frame, opts, o, d, &mut counters));
         }
     }
     (out, counters.0, counters.1)
 }
 
-/// Integrate one camera ray through the scene; `counters` gathers (samples, skipped
+/// Integrate one camera ray through the volume; `counters` gathers (samples, skipped
 /// blocks). Orthographic rays are moved back so they see the whole domain along the view.
 pub fn cast(
-    scene: &Scene,
+    volume: &Volume,
     frame: &Frame,
     opts: &RenderOptions,
     o: [f64; 3],
@@ -97,7 +97,7 @@ pub fn cast(
     let o = if frame.is_perspective() {
         o
     } else {
-        let (lo, hi) = scene.partition.domain_bounds();
+        let (lo, hi) = volume.partition.domain_bounds();
         let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
         let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
         let to_centre = (0..3)
@@ -107,12 +107,12 @@ pub fn cast(
         let back = diag + to_centre;
         [0, 1, 2].map(|a| o[a] - back * d[a])
     };
-    integrate_ray(scene, opts, o, d, 0.0, f64::INFINITY, counters)
+    integrate_ray(volume, opts, o, d, 0.0, f64::INFINITY, counters)
 }
 
 /// Integrate the ray `o + t d` (unit `d`) over `t` in `[t_min, t_max]` inside the domain.
 pub fn integrate_ray(
-    scene: &Scene,
+    volume: &Volume,
     opts: &RenderOptions,
     o: [f64; 3],
     d: [f64; 3],
@@ -120,12 +120,12 @@ pub fn integrate_ray(
     t_max: f64,
     counters: &mut (u64, u64),
 ) -> RayState {
-    let part = scene.partition;
+    let part = volume.partition;
     let mut ray = RayState::default();
     let stop_below = (1.0 - opts.termination) as f32;
     part.traverse(o, d, t_min, t_max, |b, t0, t1| {
-        let brick = scene.bricks.get(b as usize);
-        if opts.skip_empty && scene.optics.is_invisible(brick.min, brick.max) {
+        let brick = volume.bricks.get(b as usize);
+        if opts.skip_empty && volume.optics.is_invisible(brick.min, brick.max) {
             counters.1 += 1;
             return true;
         }
@@ -133,7 +133,7 @@ pub fn integrate_ray(
         let dx = part.level_dx()[block.level as usize];
         let step = opts.step * dx[0].min(dx[1]).min(dx[2]);
         counters.0 += march(
-            scene,
+            volume,
             brick,
             part,
             block.level as usize,
@@ -154,7 +154,7 @@ pub fn integrate_ray(
 /// March through one block from `t0` to `t1` with step `h`; returns the samples taken.
 #[allow(clippy::too_many_arguments)]
 fn march(
-    scene: &Scene,
+    volume: &Volume,
     brick: &Brick,
     part: &Partition,
     level: usize,
@@ -169,7 +169,7 @@ fn march(
 ) -> u64 {
     let dx = part.level_dx()[level];
     let (prob_lo, _) = part.domain_bounds();
-    let centred = scene.bricks.centering() == Centering::Cell;
+    let centred = volume.bricks.centering() == Centering::Cell;
     let shift = if centred { 0.5 } else { 0.0 };
     // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
     let c0 = [0, 1, 2].map(|a| (o[a] - prob_lo[a]) / dx[a] - brick.samples.lo[a] as f64 - shift);
@@ -187,7 +187,7 @@ fn march(
         let tm = 0.5 * (ta + tb);
         let c = [0, 1, 2].map(|a| (c0[a] + tm * cd[a]) as f32);
         let v = sampler.sample(c);
-        let s = scene.optics.eval(v);
+        let s = volume.optics.eval(v);
         ray.segment(&s, (tb - ta) as f32);
         if ray.max_transmittance() < stop_below {
             return i + 1;

@@ -1,7 +1,9 @@
 //! Renderers (DESIGN §7). The CPU renderer is the reference every other backend is
-//! measured against.
+//! measured against; [`CpuRenderer`] keeps its per-dataset state across frames.
 
 pub mod cpu;
 mod options;
+mod renderer;
 
 pub use options::{Interpolation, RenderOptions, RenderStats};
+pub use renderer::CpuRenderer;
