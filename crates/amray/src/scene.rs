@@ -68,7 +68,7 @@ impl Scene {
 
     /// The scene as TOML text.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).expect("a scene always serialises")
+        toml::to_string(self).expect("a scene always serialises")
     }
 
     /// Read a scene file.

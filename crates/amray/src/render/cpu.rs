@@ -3,6 +3,8 @@
 //! block-level empty-space skipping. Output is deterministic: every pixel is computed
 //! independently of how tiles are scheduled.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use rayon::prelude::*;
 
 use super::{Interpolation, RenderOptions, RenderStats};
@@ -28,20 +30,35 @@ pub struct Volume<'a> {
 
 /// Render `volume` through `frame`.
 pub fn render(volume: &Volume, frame: &Frame, opts: &RenderOptions) -> (Image, RenderStats) {
+    render_with_progress(volume, frame, opts, &|_, _| {})
+}
+
+/// Render `volume` through `frame`, calling `progress(done, total)` (in tiles) as tiles
+/// finish, from whichever thread finished them.
+pub fn render_with_progress(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> (Image, RenderStats) {
     let start = std::time::Instant::now();
     let (w, h) = (frame.width(), frame.height());
     let tiles_x = w.div_ceil(TILE);
     let tiles_y = h.div_ceil(TILE);
+    let total = (tiles_x * tiles_y) as u64;
+    let done = AtomicU64::new(0);
     let tiles: Vec<(Vec<RayState>, u64, u64)> = (0..tiles_x * tiles_y)
         .into_par_iter()
         .map(|t| {
-            render_tile(
+            let tile = render_tile(
                 volume,
                 frame,
                 opts,
                 (t % tiles_x) * TILE,
                 (t / tiles_x) * TILE,
-            )
+            );
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            tile
         })
         .collect();
     let n = w as usize * h as usize;

@@ -67,12 +67,25 @@ impl CpuRenderer {
         optics: &Optics,
         opts: &RenderOptions,
     ) -> Result<(Image, RenderStats)> {
+        self.render_with_progress(camera, width, height, optics, opts, &|_, _| {})
+    }
+
+    /// Render, reporting `progress(done, total)` in tiles.
+    pub fn render_with_progress(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        optics: &Optics,
+        opts: &RenderOptions,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<(Image, RenderStats)> {
         let frame = camera.frame(width, height)?;
         let volume = Volume {
             partition: &self.partition,
             bricks: &self.bricks,
             optics,
         };
-        Ok(cpu::render(&volume, &frame, opts))
+        Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
     }
 }
