@@ -148,7 +148,7 @@ fn fab_on_disk(s: &mut Scanner) -> Scan<FabOnDisk> {
 }
 
 /// A per-FAB min or max block: `n,m` then `n` lines of `m` values each ending in `,`.
-fn min_max_block(s: &mut Scanner, nboxes: i64, ncomp: usize, what: &str) -> Scan<()> {
+fn min_max_block(s: &mut Scanner, nboxes: i64, ncomp: usize, what: &'static str) -> Scan<()> {
     let n = s.int(&format!("the {what} block's FAB count"))?;
     s.expect(b',', &format!("the {what} block's size"))?;
     let m = s.int(&format!("the {what} block's component count"))?;
@@ -157,10 +157,16 @@ fn min_max_block(s: &mut Scanner, nboxes: i64, ncomp: usize, what: &str) -> Scan
             "the {what} block is {n}x{m}, but there are {nboxes} boxes of {ncomp} components"
         )));
     }
+    // Static names: this loop runs for every value of a possibly huge block.
+    let (value, block) = if what == "min" {
+        ("a min value", "the min block")
+    } else {
+        ("a max value", "the max block")
+    };
     for _ in 0..n {
         for _ in 0..m {
-            s.float(&format!("a {what} value"))?;
-            s.expect(b',', &format!("the {what} block"))?;
+            s.float(value)?;
+            s.expect(b',', block)?;
         }
     }
     Ok(())
