@@ -37,6 +37,24 @@ impl RayState {
         }
     }
 
+    /// [`segment`](Self::segment) for an extinction that is the same in every channel
+    /// (colormap transfer functions): one exponential instead of six.
+    #[inline(always)]
+    pub fn segment_grey(&mut self, emission: [f32; 3], k: f32, dt: f32) {
+        let tau = k * dt;
+        let e = (-tau).exp();
+        // (1 − e^{−τ})/κ; below τ = 0.01 the series avoids cancellation in 1 − e.
+        let w = if tau > 0.01 {
+            (1.0 - e) / k
+        } else {
+            dt * (1.0 - tau * (0.5 - tau / 6.0))
+        };
+        for c in 0..3 {
+            self.radiance[c] += self.transmittance[c] * emission[c] * w;
+            self.transmittance[c] *= e;
+        }
+    }
+
     /// The largest transmittance over the channels (early termination tests it).
     #[inline]
     pub fn max_transmittance(&self) -> f32 {
@@ -67,6 +85,25 @@ mod tests {
             assert!((one.transmittance[c] - many.transmittance[c]).abs() < 1e-6);
         }
         assert!((one.transmittance[0] - (-0.3f32).exp()).abs() < 1e-7);
+        for k in [0.0, 1e-4, 0.009, 0.011, 0.3, 40.0] {
+            let s = Sample {
+                emission: [1.0, 0.5, 2.0],
+                extinction: [k; 3],
+            };
+            let (mut a, mut b) = (RayState::default(), RayState::default());
+            a.segment(&s, 0.7);
+            b.segment_grey(s.emission, k, 0.7);
+            for c in 0..3 {
+                assert!(
+                    (a.radiance[c] - b.radiance[c]).abs() <= 1e-6 * a.radiance[c].abs().max(1.0),
+                    "k {k}"
+                );
+                assert!(
+                    (a.transmittance[c] - b.transmittance[c]).abs() <= 1e-7,
+                    "k {k}"
+                );
+            }
+        }
         assert_eq!(one.radiance[1], 2.0);
         // An opaque slab shows ε/κ.
         assert!((one.radiance[2] - 0.5 / 4.0 * (1.0 - (-4.0f32).exp())).abs() < 1e-6);

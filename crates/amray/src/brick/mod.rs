@@ -14,6 +14,7 @@ pub use level_data::LevelData;
 
 use rayon::prelude::*;
 
+use crate::optics::ValueSpace;
 use crate::partition::{Block, Partition};
 use crate::{Centering, Hierarchy, IBox, Result};
 
@@ -81,6 +82,28 @@ impl Bricks {
             centering: h.centering(),
             data_range,
         })
+    }
+
+    /// The same bricks with every value mapped into `space` (ranges recomputed).
+    pub fn mapped(&self, space: ValueSpace) -> Bricks {
+        let bricks = self
+            .bricks
+            .par_iter()
+            .map(|b| finish(b.samples, b.values.iter().map(|&v| space.map(v)).collect()))
+            .collect();
+        Bricks {
+            bricks,
+            ..self.clone_empty()
+        }
+    }
+
+    fn clone_empty(&self) -> Bricks {
+        Bricks {
+            bricks: Vec::new(),
+            ghost: self.ghost,
+            centering: self.centering,
+            data_range: self.data_range,
+        }
     }
 
     /// Smallest and largest finite value of the field's stored data (ghosts excluded):

@@ -9,5 +9,5 @@ mod transfer_function;
 
 pub use colormap::{COLORMAP_NAMES, Colormap};
 pub use opacity::{Gaussian, Opacity};
-pub use table::{Optics, Sample, Table};
+pub use table::{Optics, Sample, Table, ValueSpace};
 pub use transfer_function::{ColormapTf, Scale, TransferFunction};

@@ -5,6 +5,28 @@
 use super::{Colormap, Scale, TransferFunction};
 use crate::Result;
 
+/// The space sampled values are in when the optics see them. Log-scaled transfer
+/// functions sample `log10` of the field, interpolated in log space as yt does, so the
+/// renderer maps its bricks once instead of taking a logarithm per sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueSpace {
+    /// The field's own values.
+    Linear,
+    /// `log10` of the field (values ≤ 0 become `log10(f32::MIN_POSITIVE)`).
+    Log10,
+}
+
+impl ValueSpace {
+    /// Map a field value into this space.
+    #[inline]
+    pub fn map(self, v: f32) -> f32 {
+        match self {
+            ValueSpace::Linear => v,
+            ValueSpace::Log10 => v.max(f32::MIN_POSITIVE).log10(),
+        }
+    }
+}
+
 /// Entries of the colormap table; linear interpolation between them.
 const TABLE_SIZE: usize = 1024;
 
@@ -29,7 +51,7 @@ pub enum Optics {
 /// The colormap table and its mapping.
 #[derive(Clone, Debug)]
 pub struct Table {
-    log: bool,
+    space: ValueSpace,
     lo: f32,
     inv_span: f32,
     entries: Vec<[f32; 4]>,
@@ -83,7 +105,11 @@ impl Optics {
         }
         visible_before.push(n);
         Ok(Optics::Table(Table {
-            log,
+            space: if log {
+                ValueSpace::Log10
+            } else {
+                ValueSpace::Linear
+            },
             lo: lo as f32,
             inv_span: (1.0 / span) as f32,
             entries,
@@ -91,7 +117,22 @@ impl Optics {
         }))
     }
 
-    /// Emission and extinction of a sample of value `v`.
+    /// The space [`eval`](Self::eval) and [`is_invisible`](Self::is_invisible) expect
+    /// their values in.
+    pub fn value_space(&self) -> ValueSpace {
+        match self {
+            Optics::Projection => ValueSpace::Linear,
+            Optics::Table(t) => t.space,
+        }
+    }
+
+    /// Emission and extinction of a sample of field value `v` (in the field's own units).
+    pub fn eval_field(&self, v: f32) -> Sample {
+        self.eval(self.value_space().map(v))
+    }
+
+    /// Emission and extinction of a sample whose value `v` is already in
+    /// [`value_space`](Self::value_space).
     #[inline]
     pub fn eval(&self, v: f32) -> Sample {
         match self {
@@ -109,7 +150,8 @@ impl Optics {
         }
     }
 
-    /// True when every value in `[min, max]` has zero emission and zero extinction, so a
+    /// True when every value (in [`value_space`](Self::value_space)) in `[min, max]` has
+    /// zero emission and zero extinction, so a
     /// region whose samples lie in that range can be skipped without changing the image.
     pub fn is_invisible(&self, min: f32, max: f32) -> bool {
         match self {
@@ -125,19 +167,10 @@ impl Optics {
 }
 
 impl Table {
-    /// Continuous table position of `v`, clamped to the table.
+    /// Continuous table position of `v` (in the table's value space), clamped.
     #[inline]
     fn position(&self, v: f32) -> f32 {
-        let m = if self.log {
-            if v > 0.0 {
-                v.log10()
-            } else {
-                f32::NEG_INFINITY
-            }
-        } else {
-            v
-        };
-        let t = ((m - self.lo) * self.inv_span).clamp(0.0, 1.0);
+        let t = ((v - self.lo) * self.inv_span).clamp(0.0, 1.0);
         // NaN (from NaN data) maps to the table's start rather than poisoning the ray.
         if t.is_nan() {
             0.0
@@ -146,13 +179,20 @@ impl Table {
         }
     }
 
+    /// `(ε_R, ε_G, ε_B, κ)` of a sample of value `v`.
     #[inline]
-    fn lookup(&self, v: f32) -> [f32; 4] {
+    pub fn lookup(&self, v: f32) -> [f32; 4] {
         let x = self.position(v);
         let i = (x as usize).min(TABLE_SIZE - 2);
         let f = x - i as f32;
         let (a, b) = (self.entries[i], self.entries[i + 1]);
-        [0, 1, 2, 3].map(|c| a[c] + f * (b[c] - a[c]))
+        // Written out: `array::map` is not reliably inlined in this hot path.
+        [
+            a[0] + f * (b[0] - a[0]),
+            a[1] + f * (b[1] - a[1]),
+            a[2] + f * (b[2] - a[2]),
+            a[3] + f * (b[3] - a[3]),
+        ]
     }
 }
 
@@ -200,8 +240,10 @@ mod tests {
     #[test]
     fn log_scale_maps_decades_evenly() {
         let o = Optics::compile(&tf(Opacity::default(), Scale::Log), [1.0, 100.0], 1.0).unwrap();
-        let mid = o.eval(10.0).extinction[0];
+        assert_eq!(o.value_space(), ValueSpace::Log10);
+        let mid = o.eval_field(10.0).extinction[0];
         assert!((mid - 5.0).abs() < 1e-2, "{mid}");
-        assert_eq!(o.eval(-1.0).extinction[0], 0.0);
+        assert_eq!(o.eval_field(-1.0).extinction[0], 0.0);
+        assert_eq!(o.eval_field(0.0).extinction[0], 0.0);
     }
 }

@@ -11,7 +11,7 @@ use super::{Interpolation, RenderOptions, RenderStats};
 use crate::brick::{Brick, Bricks};
 use crate::camera::Frame;
 use crate::integrator::RayState;
-use crate::optics::Optics;
+use crate::optics::{Optics, Table};
 use crate::partition::Partition;
 use crate::{Centering, Image};
 
@@ -191,62 +191,199 @@ fn march(
     // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
     let c0 = [0, 1, 2].map(|a| (o[a] - prob_lo[a]) / dx[a] - brick.samples.lo[a] as f64 - shift);
     let cd = [0, 1, 2].map(|a| d[a] / dx[a]);
-    let dims = brick.dims();
     let n = ((t1 - t0) / h).ceil().max(1.0) as u64;
-    let sampler = Sampler {
-        values: &brick.values,
-        dims,
-        nearest: interp == Interpolation::Nearest && centred,
+    let path = Path {
+        start: [0, 1, 2].map(|a| (c0[a] + (t0 + 0.5 * h) * cd[a]) as f32),
+        step: [0, 1, 2].map(|a| (h * cd[a]) as f32),
+        n,
+        h: h as f32,
+        last_mid: [0, 1, 2].map(|a| (c0[a] + 0.5 * (t0 + (n - 1) as f64 * h + t1) * cd[a]) as f32),
+        last_dt: (t1 - (t0 + (n - 1) as f64 * h)) as f32,
     };
-    for i in 0..n {
-        let ta = t0 + i as f64 * h;
-        let tb = (ta + h).min(t1);
-        let tm = 0.5 * (ta + tb);
-        let c = [0, 1, 2].map(|a| (c0[a] + tm * cd[a]) as f32);
-        let v = sampler.sample(c);
-        let s = volume.optics.eval(v);
-        ray.segment(&s, (tb - ta) as f32);
-        if ray.max_transmittance() < stop_below {
-            return i + 1;
+    let (values, dims) = (&brick.values[..], brick.dims());
+    let nearest = interp == Interpolation::Nearest && centred;
+    // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
+    // either and the grey colormap case needs one exponential per sample.
+    match (volume.optics, nearest) {
+        (Optics::Projection, true) => {
+            path.run(ray, stop_below, &Nearest::new(values, dims), &EmitOnly)
+        }
+        (Optics::Projection, false) => {
+            path.run(ray, stop_below, &Trilinear::new(values, dims), &EmitOnly)
+        }
+        (Optics::Table(t), true) => {
+            path.run(ray, stop_below, &Nearest::new(values, dims), &Grey(t))
+        }
+        (Optics::Table(t), false) => {
+            path.run(ray, stop_below, &Trilinear::new(values, dims), &Grey(t))
         }
     }
-    n
 }
 
-struct Sampler<'a> {
+/// How a sample changes the ray.
+trait Shade {
+    fn shade(&self, ray: &mut RayState, v: f32, dt: f32);
+}
+
+/// Projection: emission equals the value, no absorption.
+struct EmitOnly;
+
+impl Shade for EmitOnly {
+    #[inline(always)]
+    fn shade(&self, ray: &mut RayState, v: f32, dt: f32) {
+        for c in 0..3 {
+            ray.radiance[c] += ray.transmittance[c] * v * dt;
+        }
+    }
+}
+
+/// A colormap table with grey extinction.
+struct Grey<'a>(&'a Table);
+
+impl Shade for Grey<'_> {
+    #[inline(always)]
+    fn shade(&self, ray: &mut RayState, v: f32, dt: f32) {
+        let e = self.0.lookup(v);
+        ray.segment_grey([e[0], e[1], e[2]], e[3], dt);
+    }
+}
+
+/// How a value is reconstructed at a brick coordinate (0 = the first sample).
+trait Reconstruct {
+    fn sample(&self, c: [f32; 3]) -> f32;
+}
+
+/// Per-axis limits of a brick, precomputed once per block visit.
+struct Extent {
+    sy: usize,
+    sz: usize,
+    max_c: [f32; 3],
+    max_i: [i32; 3],
+}
+
+impl Extent {
+    fn new(dims: [usize; 3]) -> Extent {
+        Extent {
+            sy: dims[0],
+            sz: dims[0] * dims[1],
+            max_c: dims.map(|n| (n - 1) as f32),
+            max_i: dims.map(|n| n as i32 - 1),
+        }
+    }
+}
+
+/// The value of the nearest sample (exact for cell-centred piecewise-constant data).
+struct Nearest<'a> {
     values: &'a [f32],
-    dims: [usize; 3],
-    nearest: bool,
+    e: Extent,
 }
 
-impl Sampler<'_> {
+impl<'a> Nearest<'a> {
+    fn new(values: &'a [f32], dims: [usize; 3]) -> Nearest<'a> {
+        Nearest {
+            values,
+            e: Extent::new(dims),
+        }
+    }
+}
+
+impl Reconstruct for Nearest<'_> {
     #[inline(always)]
     fn sample(&self, c: [f32; 3]) -> f32 {
-        let [nx, ny, nz] = self.dims;
-        if self.nearest {
-            let i = ((c[0] + 0.5).floor().max(0.0) as usize).min(nx - 1);
-            let j = ((c[1] + 0.5).floor().max(0.0) as usize).min(ny - 1);
-            let k = ((c[2] + 0.5).floor().max(0.0) as usize).min(nz - 1);
-            return self.values[i + nx * (j + ny * k)];
+        let e = &self.e;
+        let i = ((c[0] + 0.5).clamp(0.0, e.max_c[0]) as i32) as usize;
+        let j = ((c[1] + 0.5).clamp(0.0, e.max_c[1]) as i32) as usize;
+        let k = ((c[2] + 0.5).clamp(0.0, e.max_c[2]) as i32) as usize;
+        self.values[i + e.sy * j + e.sz * k]
+    }
+}
+
+/// Trilinear interpolation between the eight surrounding samples.
+struct Trilinear<'a> {
+    values: &'a [f32],
+    e: Extent,
+    /// Offsets to the +x, +y, +z neighbours (0 on an axis with one sample).
+    step: [usize; 3],
+    /// Largest valid lower corner per axis.
+    corner: [i32; 3],
+}
+
+impl<'a> Trilinear<'a> {
+    fn new(values: &'a [f32], dims: [usize; 3]) -> Trilinear<'a> {
+        let e = Extent::new(dims);
+        let step = [
+            usize::from(dims[0] > 1),
+            if dims[1] > 1 { e.sy } else { 0 },
+            if dims[2] > 1 { e.sz } else { 0 },
+        ];
+        let corner = e.max_i.map(|m| (m - 1).max(0));
+        Trilinear {
+            values,
+            e,
+            step,
+            corner,
         }
-        let cl = |v: f32, n: usize| -> (usize, f32) {
-            let v = v.clamp(0.0, (n - 1) as f32);
-            let i = (v as usize).min(n.saturating_sub(2));
-            (i, v - i as f32)
-        };
-        let (i, fx) = cl(c[0], nx);
-        let (j, fy) = cl(c[1], ny);
-        let (k, fz) = cl(c[2], nz);
-        let sx = usize::from(nx > 1);
-        let sy = if ny > 1 { nx } else { 0 };
-        let sz = if nz > 1 { nx * ny } else { 0 };
-        let base = i + nx * (j + ny * k);
-        let v = self.values;
+    }
+
+    #[inline(always)]
+    fn axis(&self, c: f32, a: usize) -> (usize, f32) {
+        let v = c.clamp(0.0, self.e.max_c[a]);
+        let i = (v as i32).min(self.corner[a]);
+        (i as usize, v - i as f32)
+    }
+}
+
+impl Reconstruct for Trilinear<'_> {
+    #[inline(always)]
+    fn sample(&self, c: [f32; 3]) -> f32 {
+        let (i, fx) = self.axis(c[0], 0);
+        let (j, fy) = self.axis(c[1], 1);
+        let (k, fz) = self.axis(c[2], 2);
+        let [sx, sy, sz] = self.step;
+        let base = i + self.e.sy * j + self.e.sz * k;
+        let v = &self.values[base..];
         let lerp = |a: f32, b: f32, f: f32| a + f * (b - a);
-        let x00 = lerp(v[base], v[base + sx], fx);
-        let x10 = lerp(v[base + sy], v[base + sy + sx], fx);
-        let x01 = lerp(v[base + sz], v[base + sz + sx], fx);
-        let x11 = lerp(v[base + sz + sy], v[base + sz + sy + sx], fx);
+        let x00 = lerp(v[0], v[sx], fx);
+        let x10 = lerp(v[sy], v[sy + sx], fx);
+        let x01 = lerp(v[sz], v[sz + sx], fx);
+        let x11 = lerp(v[sz + sy], v[sz + sy + sx], fx);
         lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
+    }
+}
+
+/// The samples of one block: `n − 1` full steps from `start` by `step`, then the exact
+/// last interval.
+struct Path {
+    start: [f32; 3],
+    step: [f32; 3],
+    n: u64,
+    h: f32,
+    last_mid: [f32; 3],
+    last_dt: f32,
+}
+
+impl Path {
+    #[inline(always)]
+    fn run(
+        &self,
+        ray: &mut RayState,
+        stop_below: f32,
+        rec: &impl Reconstruct,
+        shade: &impl Shade,
+    ) -> u64 {
+        for i in 0..self.n - 1 {
+            let f = i as f32;
+            let c = [
+                self.start[0] + f * self.step[0],
+                self.start[1] + f * self.step[1],
+                self.start[2] + f * self.step[2],
+            ];
+            shade.shade(ray, rec.sample(c), self.h);
+            if ray.max_transmittance() < stop_below {
+                return i + 1;
+            }
+        }
+        shade.shade(ray, rec.sample(self.last_mid), self.last_dt);
+        self.n
     }
 }

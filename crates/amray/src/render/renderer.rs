@@ -2,11 +2,13 @@
 //! are built once, while camera, transfer function and sampling may change every frame
 //! without rebuilding them.
 
+use std::sync::OnceLock;
+
 use super::cpu::{self, Volume};
 use super::{RenderOptions, RenderStats};
 use crate::brick::Bricks;
 use crate::camera::Camera;
-use crate::optics::{Optics, TransferFunction};
+use crate::optics::{Optics, TransferFunction, ValueSpace};
 use crate::partition::Partition;
 use crate::{Hierarchy, Image, Result};
 
@@ -15,6 +17,8 @@ use crate::{Hierarchy, Image, Result};
 pub struct CpuRenderer {
     partition: Partition,
     bricks: Bricks,
+    /// The bricks in log10, made the first time a log-scaled transfer function asks.
+    log_bricks: OnceLock<Bricks>,
     domain_length: f64,
     /// Seconds spent building the kD-tree.
     pub partition_seconds: f64,
@@ -37,6 +41,7 @@ impl CpuRenderer {
         Ok(CpuRenderer {
             partition,
             bricks,
+            log_bricks: OnceLock::new(),
             domain_length,
             partition_seconds,
             brick_seconds,
@@ -48,9 +53,14 @@ impl CpuRenderer {
         &self.partition
     }
 
-    /// The bricks of the field.
-    pub fn bricks(&self) -> &Bricks {
-        &self.bricks
+    /// The bricks of the field in the space `optics` samples in.
+    pub fn bricks(&self, optics: &Optics) -> &Bricks {
+        match optics.value_space() {
+            ValueSpace::Linear => &self.bricks,
+            ValueSpace::Log10 => self
+                .log_bricks
+                .get_or_init(|| self.bricks.mapped(ValueSpace::Log10)),
+        }
     }
 
     /// Compile `tf` against this field's range and domain size.
@@ -83,7 +93,7 @@ impl CpuRenderer {
         let frame = camera.frame(width, height)?;
         let volume = Volume {
             partition: &self.partition,
-            bricks: &self.bricks,
+            bricks: self.bricks(optics),
             optics,
         };
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
