@@ -49,9 +49,14 @@ impl RayState {
         } else {
             dt * (1.0 - tau * (0.5 - tau / 6.0))
         };
-        for c in 0..3 {
-            self.radiance[c] += self.transmittance[c] * emission[c] * w;
-            self.transmittance[c] *= e;
+        for ((l, t), eps) in self
+            .radiance
+            .iter_mut()
+            .zip(&mut self.transmittance)
+            .zip(emission)
+        {
+            *l += *t * eps * w;
+            *t *= e;
         }
     }
 
