@@ -63,7 +63,7 @@ impl CellHeader {
         }
         s.int_in("the VisMF write mode", 0..=1)?;
         let ncomp = s.int_in("the number of components", 0..=MAX_COMPONENTS)? as usize;
-        let nghost = ghosts(&mut s)?;
+        let nghost = s.int_or_vect_in("the ghost cell count", 0..=MAX_GHOST)?;
         s.expect(b'(', "the box array")?;
         let boxes_line = s.line();
         let nboxes = s.int_in("the number of boxes", 0..=MAX_GRIDS)?;
@@ -109,22 +109,6 @@ impl CellHeader {
             layout,
         })
     }
-}
-
-/// The ghost count: one integer (AMReX before 2017) or `(gx,gy,gz)`.
-fn ghosts(s: &mut Scanner) -> Scan<[i64; 3]> {
-    const WHAT: &str = "the ghost cell count";
-    let g = if s.peek() == Some(b'(') {
-        s.int_vect(WHAT)?
-    } else {
-        [s.int(WHAT)?; 3]
-    };
-    if g.iter().any(|v| !(0..=MAX_GHOST).contains(v)) {
-        return Err(s.fail(format!(
-            "ghost cell count {g:?} must be between 0 and {MAX_GHOST}"
-        )));
-    }
-    Ok(g)
 }
 
 fn fab_on_disk(s: &mut Scanner) -> Scan<FabOnDisk> {
@@ -174,6 +158,7 @@ fn min_max_block(s: &mut Scanner, nboxes: i64, ncomp: usize, what: &'static str)
 
 #[cfg(test)]
 mod tests {
+    use super::super::scan::Fail;
     use super::*;
 
     const LEVEL1: &str =
@@ -212,32 +197,22 @@ mod tests {
         assert_eq!(CellHeader::parse(&v4).unwrap().layout, c.layout);
     }
 
+    /// The failure of parsing the fixture with `from` replaced by `to`.
+    fn fails(from: &str, to: &str) -> Fail {
+        assert!(LEVEL1.contains(from), "{from:?}");
+        CellHeader::parse(&LEVEL1.replacen(from, to, 1)).unwrap_err()
+    }
+
     #[test]
     fn refuses_inconsistent_counts_and_paths() {
-        let more_boxes = LEVEL1.replacen("(2 0", "(3 0", 1);
-        assert!(CellHeader::parse(&more_boxes).is_err());
-        let fewer = LEVEL1.replacen(")\n2\n", ")\n1\n", 1);
+        assert!(fails("(2 0", "(3 0").what.contains("patch box"));
+        assert!(fails(")\n2\n", ")\n1\n").what.contains("one per box"));
         assert!(
-            CellHeader::parse(&fewer)
-                .unwrap_err()
-                .what
-                .contains("one per box")
-        );
-        let escape = LEVEL1.replacen("Cell_D_00001", "../Cell_D_00001", 1);
-        assert!(
-            CellHeader::parse(&escape)
-                .unwrap_err()
+            fails("Cell_D_00001", "../Cell_D_00001")
                 .what
                 .contains("inside")
         );
-        let minmax = LEVEL1.replacen("2,2\n", "2,3\n", 1);
-        assert!(
-            CellHeader::parse(&minmax)
-                .unwrap_err()
-                .what
-                .contains("min block")
-        );
-        let v9 = LEVEL1.replacen("1\n", "9\n", 1);
-        assert_eq!(CellHeader::parse(&v9).unwrap_err().line, 1);
+        assert!(fails("2,2\n", "2,3\n").what.contains("min block"));
+        assert_eq!(fails("1\n", "9\n").line, 1);
     }
 }

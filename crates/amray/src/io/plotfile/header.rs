@@ -90,7 +90,9 @@ impl PlotHeader {
         let prob_hi = floats3(&mut s, "prob_hi")?;
         let mut ratios = Vec::new();
         for _ in 1..nlevels {
-            ratios.push(ratio(&mut s)?);
+            // One integer (isotropic, as AMReX writes it) or `(rx,ry,rz)`; the hierarchy
+            // applies its own limit, this one only keeps the arithmetic small.
+            ratios.push(s.int_or_vect_in("a refinement ratio", 1..=1 << 16)?);
         }
         let mut domains = Vec::new();
         for _ in 0..nlevels {
@@ -184,20 +186,6 @@ fn floats3(s: &mut Scanner, what: &str) -> Scan<[f64; 3]> {
     Ok([s.float(what)?, s.float(what)?, s.float(what)?])
 }
 
-/// A refinement ratio: one integer (isotropic, as AMReX writes it) or `(rx,ry,rz)`.
-fn ratio(s: &mut Scanner) -> Scan<[i64; 3]> {
-    const WHAT: &str = "a refinement ratio";
-    let r = if s.peek() == Some(b'(') {
-        s.int_vect(WHAT)?
-    } else {
-        [s.int(WHAT)?; 3]
-    };
-    if r.iter().any(|&v| !(1..=1 << 16).contains(&v)) {
-        return Err(s.fail(format!("refinement ratio {r:?} must be positive and small")));
-    }
-    Ok(r)
-}
-
 fn level(s: &mut Scanner, l: usize) -> Scan<LevelHeader> {
     let number = s.int("the level number")?;
     let line = s.line();
@@ -271,30 +259,27 @@ mod tests {
         h.check().unwrap();
     }
 
+    /// The failure of parsing the two-level fixture with `from` replaced by `to`.
+    fn fails(from: &str, to: &str) -> Fail {
+        assert!(TWO_LEVEL.contains(from), "{from:?}");
+        PlotHeader::parse(&TWO_LEVEL.replacen(from, to, 1)).unwrap_err()
+    }
+
     #[test]
     fn parse_errors_name_the_line() {
-        let bad = TWO_LEVEL.replacen("0.0625 0.0625 0.0625", "0.0625 abc 0.0625", 1);
-        let e = PlotHeader::parse(&bad).unwrap_err();
+        let e = fails("0.0625 0.0625 0.0625", "0.0625 abc 0.0625");
         assert_eq!(e.line, 13);
         assert!(e.what.contains("\"abc\""), "{}", e.what);
-        let two_d = TWO_LEVEL.replacen("level_id\n3\n", "level_id\n2\n", 1);
-        assert!(PlotHeader::parse(&two_d).unwrap_err().what.contains("3-D"));
-        let version = TWO_LEVEL.replacen("HyperCLaw", "Hyper", 1);
-        assert_eq!(PlotHeader::parse(&version).unwrap_err().line, 1);
-        let escape = TWO_LEVEL.replacen("Level_1/Cell", "../../etc/Cell", 1);
+        assert!(fails("level_id\n3\n", "level_id\n2\n").what.contains("3-D"));
+        assert_eq!(fails("HyperCLaw", "Hyper").line, 1);
         assert!(
-            PlotHeader::parse(&escape)
-                .unwrap_err()
+            fails("Level_1/Cell", "../../etc/Cell")
                 .what
                 .contains("inside")
         );
-        let huge = TWO_LEVEL.replacen("\n1\n0 0 0", "\n99999999999\n0 0 0", 1);
-        assert!(
-            PlotHeader::parse(&huge)
-                .unwrap_err()
-                .what
-                .contains("finest level")
-        );
+        let huge = fails("\n1\n0 0 0", "\n99999999999\n0 0 0");
+        assert!(huge.what.contains("finest level"), "{}", huge.what);
+        assert!(fails("level_id", "density").what.contains("twice"));
     }
 
     #[test]

@@ -40,7 +40,13 @@ pub fn read(dir: &Path) -> Result<Hierarchy> {
         centering: Centering::Cell,
         time: hdr.time,
     };
-    let h = Hierarchy::new(desc, Arc::new(PlotfileSource { fabs }))?;
+    let h = Hierarchy::new(
+        desc,
+        Arc::new(PlotfileSource {
+            dir: dir.to_path_buf(),
+            fabs,
+        }),
+    )?;
     check_grid_bounds(&h, &hdr, &header_path, dir)?;
     Ok(h)
 }

@@ -102,30 +102,20 @@ impl RealFormat {
 
     /// Decode raw bytes (a whole number of reals) into values of this precision.
     pub fn decode(self, raw: &[u8]) -> FieldArray {
-        if self.bytes == 4 {
-            let from = if self.big_endian {
-                f32::from_be_bytes
-            } else {
-                f32::from_le_bytes
-            };
-            FieldArray::F32(
-                raw.chunks_exact(4)
-                    .map(|c| from([c[0], c[1], c[2], c[3]]))
-                    .collect(),
-            )
-        } else {
-            let from = if self.big_endian {
-                f64::from_be_bytes
-            } else {
-                f64::from_le_bytes
-            };
-            FieldArray::F64(
-                raw.chunks_exact(8)
-                    .map(|c| from(c.try_into().expect("chunks of 8")))
-                    .collect(),
-            )
+        match (self.bytes, self.big_endian) {
+            (4, true) => FieldArray::F32(values(raw, f32::from_be_bytes)),
+            (4, false) => FieldArray::F32(values(raw, f32::from_le_bytes)),
+            (_, true) => FieldArray::F64(values(raw, f64::from_be_bytes)),
+            (_, false) => FieldArray::F64(values(raw, f64::from_le_bytes)),
         }
     }
+}
+
+/// `raw` cut into `N`-byte reals, each converted by `from`.
+fn values<const N: usize, T>(raw: &[u8], from: fn([u8; N]) -> T) -> Vec<T> {
+    raw.chunks_exact(N)
+        .map(|c| from(c.try_into().expect("chunks_exact gives N bytes")))
+        .collect()
 }
 
 /// One descriptor list `(n, (a b c ...))`: its stated count and its values.

@@ -290,6 +290,28 @@ impl<'a> Scanner<'a> {
         Ok(v)
     }
 
+    /// One integer for all three axes, or `(a,b,c)`, each in `range`: AMReX writes
+    /// ghost counts and ratios either way depending on its version.
+    pub fn int_or_vect_in(
+        &mut self,
+        what: &str,
+        range: std::ops::RangeInclusive<i64>,
+    ) -> Scan<[i64; 3]> {
+        let v = if self.peek() == Some(b'(') {
+            self.int_vect(what)?
+        } else {
+            [self.int(what)?; 3]
+        };
+        if v.iter().any(|c| !range.contains(c)) {
+            return Err(self.fail(format!(
+                "{what} {v:?} must be between {} and {}",
+                range.start(),
+                range.end()
+            )));
+        }
+        Ok(v)
+    }
+
     /// A cell-centred AMReX box `((lo) (hi) (type))` with inclusive `hi`.
     pub fn ibox(&mut self, what: &str) -> Scan<IBox> {
         self.expect(b'(', what)?;
@@ -373,6 +395,15 @@ mod tests {
         assert_eq!(s.float("c").unwrap(), f64::NEG_INFINITY);
         assert_eq!(s.float("d").unwrap(), 1.0);
         assert!(s.float("e").is_err());
+    }
+
+    #[test]
+    fn one_int_or_three() {
+        let mut s = Scanner::new("(1,2,3) 4 9").unwrap();
+        assert_eq!(s.int_or_vect_in("r", 1..=8).unwrap(), [1, 2, 3]);
+        assert_eq!(s.int_or_vect_in("r", 1..=8).unwrap(), [4; 3]);
+        let e = s.int_or_vect_in("r", 1..=8).unwrap_err();
+        assert!(e.what.contains("between 1 and 8"), "{}", e.what);
     }
 
     #[test]

@@ -34,6 +34,8 @@ pub(super) struct FabLoc {
 /// Field data of a plotfile, read on demand.
 #[derive(Debug)]
 pub(super) struct PlotfileSource {
+    /// The plotfile directory, for messages.
+    pub dir: PathBuf,
     /// Per level, per patch.
     pub fabs: Vec<Vec<FabLoc>>,
 }
@@ -45,7 +47,7 @@ impl FieldSource for PlotfileSource {
             .get(level)
             .and_then(|l| l.get(patch))
             .ok_or_else(|| {
-                Error::format("plotfile", format!("no patch {patch} on level {level}"))
+                Error::format(&self.dir, format!("no patch {patch} on level {level}"))
             })?;
         loc.read(field)
     }

@@ -186,11 +186,11 @@ fn write_level(
         *offset += head.len() as u64;
         let (mut lo, mut hi) = (Vec::new(), Vec::new());
         for field in 0..ncomp {
-            let data = h.read_field_native(l, p, field)?;
-            let bytes = encode(&data, format);
+            let data = to_written(h.read_field_native(l, p, field)?, format);
+            let bytes = encode(&data);
             w.write_all(&bytes).map_err(|e| Error::io(&path, e))?;
             *offset += bytes.len() as u64;
-            let (a, b) = min_max(&data, format);
+            let (a, b) = min_max(&data);
             lo.push(a);
             hi.push(b);
         }
@@ -257,33 +257,41 @@ fn sci(v: f64) -> String {
     }
 }
 
-/// Values as little-endian bytes of `format`.
-fn encode(data: &FieldArray, format: RealFormat) -> Vec<u8> {
-    let mut out = Vec::with_capacity(data.len() * format.bytes);
-    for i in 0..data.len() {
-        let v = data.get(i);
-        if format.bytes == 4 {
-            out.extend_from_slice(&(v as f32).to_le_bytes());
-        } else {
-            out.extend_from_slice(&v.to_le_bytes());
+/// The values in the precision of `format` (exact when it is the stored one).
+fn to_written(data: FieldArray, format: RealFormat) -> FieldArray {
+    match (data, format.bytes) {
+        (FieldArray::F64(v), 4) => FieldArray::F32(v.into_iter().map(|x| x as f32).collect()),
+        (FieldArray::F32(v), 8) => FieldArray::F64(v.into_iter().map(f64::from).collect()),
+        (same, _) => same,
+    }
+}
+
+/// Little-endian bytes of the values.
+fn encode(data: &FieldArray) -> Vec<u8> {
+    let mut out = Vec::new();
+    match data {
+        FieldArray::F32(v) => {
+            out.reserve_exact(v.len() * 4);
+            v.iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes()));
+        }
+        FieldArray::F64(v) => {
+            out.reserve_exact(v.len() * 8);
+            v.iter()
+                .for_each(|x| out.extend_from_slice(&x.to_le_bytes()));
         }
     }
     out
 }
 
-/// Min and max of the values as written (NaN only when every value is NaN).
-fn min_max(data: &FieldArray, format: RealFormat) -> (f64, f64) {
-    let as_written = |i| {
-        let v = data.get(i);
-        if format.bytes == 4 {
-            v as f32 as f64
-        } else {
-            v
-        }
-    };
-    (0..data.len())
-        .map(as_written)
-        .fold((f64::NAN, f64::NAN), |(lo, hi), v| (lo.min(v), hi.max(v)))
+/// Min and max of the values (NaN only when every value is NaN).
+fn min_max(data: &FieldArray) -> (f64, f64) {
+    let fold = |(lo, hi): (f64, f64), v: f64| (lo.min(v), hi.max(v));
+    let start = (f64::NAN, f64::NAN);
+    match data {
+        FieldArray::F32(v) => v.iter().map(|&x| f64::from(x)).fold(start, fold),
+        FieldArray::F64(v) => v.iter().copied().fold(start, fold),
+    }
 }
 
 #[cfg(test)]
@@ -304,11 +312,13 @@ mod tests {
     }
 
     #[test]
-    fn min_max_skips_nan_and_rounds_to_f32() {
+    fn min_max_skips_nan_of_the_written_values() {
         let d = FieldArray::F64(vec![f64::NAN, 0.1, -2.0]);
-        assert_eq!(min_max(&d, RealFormat::F64_LE), (-2.0, 0.1));
-        assert_eq!(min_max(&d, RealFormat::F32_LE).1, 0.1f32 as f64);
-        let nan = min_max(&FieldArray::F32(vec![f32::NAN]), RealFormat::F32_LE);
+        assert_eq!(min_max(&d), (-2.0, 0.1));
+        let narrow = to_written(d, RealFormat::F32_LE);
+        assert_eq!(min_max(&narrow).1, 0.1f32 as f64);
+        assert_eq!(encode(&narrow).len(), 12);
+        let nan = min_max(&FieldArray::F32(vec![f32::NAN]));
         assert!(nan.0.is_nan() && nan.1.is_nan());
     }
 
