@@ -46,11 +46,7 @@ impl Setup {
     }
 
     fn volume(&self) -> Volume<'_> {
-        Volume {
-            partition: &self.part,
-            bricks: &self.bricks,
-            optics: &self.optics,
-        }
+        Volume::new(&self.part, &self.bricks, &self.optics)
     }
 }
 

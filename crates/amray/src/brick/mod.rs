@@ -9,8 +9,10 @@
 //! (dangling nodes) take the coarser level's interpolated values.
 
 mod level_data;
+mod macrocell;
 
 pub use level_data::LevelData;
+pub use macrocell::{MACRO_SHIFT, MacroGrid};
 
 use rayon::prelude::*;
 
@@ -30,6 +32,8 @@ pub struct Brick {
     pub min: f32,
     /// Largest sample value.
     pub max: f32,
+    /// Value ranges of 8³ groups of samples, for skipping inside the block.
+    pub macros: MacroGrid,
 }
 
 impl Brick {
@@ -139,11 +143,13 @@ fn finish(samples: IBox, values: Vec<f32>) -> Brick {
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });
+    let macros = MacroGrid::build(&values, samples.size().map(|v| v as usize));
     Brick {
         samples,
         values,
         min,
         max,
+        macros,
     }
 }
 

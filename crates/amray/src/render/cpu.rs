@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::{Interpolation, RenderOptions, RenderStats};
-use crate::brick::{Brick, Bricks};
+use crate::brick::{Bricks, MACRO_SHIFT};
 use crate::camera::Frame;
 use crate::integrator::RayState;
 use crate::optics::{Optics, Table};
@@ -17,15 +17,40 @@ use crate::{Centering, Image};
 
 const TILE: u32 = 16;
 
-/// What a render draws: the partition, one field's bricks and the optics (yt's render source).
-#[derive(Clone, Copy)]
+/// What a render draws: the partition, one field's bricks and the optics (yt's render
+/// source), plus which macrocells of each brick the optics make invisible.
 pub struct Volume<'a> {
     /// The kD-tree of blocks.
     pub partition: &'a Partition,
-    /// Bricks of the rendered field, one per block.
+    /// Bricks of the rendered field, one per block, in the optics' value space.
     pub bricks: &'a Bricks,
     /// The compiled transfer function.
     pub optics: &'a Optics,
+    /// Per brick, per macrocell: true when every value it holds is invisible.
+    invisible: Vec<Vec<bool>>,
+}
+
+impl<'a> Volume<'a> {
+    /// Pair bricks with optics, classifying every macrocell.
+    pub fn new(partition: &'a Partition, bricks: &'a Bricks, optics: &'a Optics) -> Volume<'a> {
+        let invisible = bricks
+            .all()
+            .par_iter()
+            .map(|b| {
+                b.macros
+                    .ranges
+                    .iter()
+                    .map(|r| optics.is_invisible(r[0], r[1]))
+                    .collect()
+            })
+            .collect();
+        Volume {
+            partition,
+            bricks,
+            optics,
+            invisible,
+        }
+    }
 }
 
 /// Render `volume` through `frame`.
@@ -139,52 +164,46 @@ pub fn integrate_ray(
 ) -> RayState {
     let part = volume.partition;
     let mut ray = RayState::default();
-    let stop_below = (1.0 - opts.termination) as f32;
     part.traverse(o, d, t_min, t_max, |b, t0, t1| {
         let brick = volume.bricks.get(b as usize);
         if opts.skip_empty && volume.optics.is_invisible(brick.min, brick.max) {
             counters.1 += 1;
             return true;
         }
-        let block = &part.blocks()[b as usize];
-        let dx = part.level_dx()[block.level as usize];
-        let step = opts.step * dx[0].min(dx[1]).min(dx[2]);
-        counters.0 += march(
-            volume,
-            brick,
-            part,
-            block.level as usize,
-            o,
-            d,
+        let visit = Visit {
+            block: b as usize,
             t0,
             t1,
-            step,
-            opts.interpolation,
-            &mut ray,
-            stop_below,
-        );
-        ray.max_transmittance() >= stop_below
+        };
+        counters.0 += march(volume, opts, &visit, o, d, &mut ray);
+        ray.max_transmittance() >= (1.0 - opts.termination) as f32
     });
     ray
 }
 
-/// March through one block from `t0` to `t1` with step `h`; returns the samples taken.
-#[allow(clippy::too_many_arguments)]
-fn march(
-    volume: &Volume,
-    brick: &Brick,
-    part: &Partition,
-    level: usize,
-    o: [f64; 3],
-    d: [f64; 3],
+/// One block crossed by a ray over `[t0, t1]`.
+struct Visit {
+    block: usize,
     t0: f64,
     t1: f64,
-    h: f64,
-    interp: Interpolation,
+}
+
+/// March through one block with the level's step; returns the samples taken.
+fn march(
+    volume: &Volume,
+    opts: &RenderOptions,
+    v: &Visit,
+    o: [f64; 3],
+    d: [f64; 3],
     ray: &mut RayState,
-    stop_below: f32,
 ) -> u64 {
+    let part = volume.partition;
+    let brick = volume.bricks.get(v.block);
+    let level = part.blocks()[v.block].level as usize;
     let dx = part.level_dx()[level];
+    let h = opts.step * dx[0].min(dx[1]).min(dx[2]);
+    let (t0, t1) = (v.t0, v.t1);
+    let stop_below = (1.0 - opts.termination) as f32;
     let (prob_lo, _) = part.domain_bounds();
     let centred = volume.bricks.centering() == Centering::Cell;
     let shift = if centred { 0.5 } else { 0.0 };
@@ -201,22 +220,46 @@ fn march(
         last_dt: (t1 - (t0 + (n - 1) as f64 * h)) as f32,
     };
     let (values, dims) = (&brick.values[..], brick.dims());
-    let nearest = interp == Interpolation::Nearest && centred;
+    let nearest = opts.interpolation == Interpolation::Nearest && centred;
+    let skip = Skip {
+        invisible: if opts.skip_empty {
+            &volume.invisible[v.block]
+        } else {
+            &[]
+        },
+        dims: brick.macros.dims,
+    };
     // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
     // either and the grey colormap case needs one exponential per sample.
     match (volume.optics, nearest) {
-        (Optics::Projection, true) => {
-            path.run(ray, stop_below, &Nearest::new(values, dims), &EmitOnly)
-        }
-        (Optics::Projection, false) => {
-            path.run(ray, stop_below, &Trilinear::new(values, dims), &EmitOnly)
-        }
-        (Optics::Table(t), true) => {
-            path.run(ray, stop_below, &Nearest::new(values, dims), &Grey(t))
-        }
-        (Optics::Table(t), false) => {
-            path.run(ray, stop_below, &Trilinear::new(values, dims), &Grey(t))
-        }
+        (Optics::Projection, true) => path.run(
+            ray,
+            stop_below,
+            &skip,
+            &Nearest::new(values, dims),
+            &EmitOnly,
+        ),
+        (Optics::Projection, false) => path.run(
+            ray,
+            stop_below,
+            &skip,
+            &Trilinear::new(values, dims),
+            &EmitOnly,
+        ),
+        (Optics::Table(t), true) => path.run(
+            ray,
+            stop_below,
+            &skip,
+            &Nearest::new(values, dims),
+            &Grey(t),
+        ),
+        (Optics::Table(t), false) => path.run(
+            ray,
+            stop_below,
+            &skip,
+            &Trilinear::new(values, dims),
+            &Grey(t),
+        ),
     }
 }
 
@@ -250,6 +293,8 @@ impl Shade for Grey<'_> {
 
 /// How a value is reconstructed at a brick coordinate (0 = the first sample).
 trait Reconstruct {
+    /// The lowest sample index the look-up at `c` reads.
+    fn corner(&self, c: [f32; 3]) -> [usize; 3];
     fn sample(&self, c: [f32; 3]) -> f32;
 }
 
@@ -289,12 +334,19 @@ impl<'a> Nearest<'a> {
 
 impl Reconstruct for Nearest<'_> {
     #[inline(always)]
+    fn corner(&self, c: [f32; 3]) -> [usize; 3] {
+        let m = &self.e.max_c;
+        [
+            ((c[0] + 0.5).clamp(0.0, m[0]) as i32) as usize,
+            ((c[1] + 0.5).clamp(0.0, m[1]) as i32) as usize,
+            ((c[2] + 0.5).clamp(0.0, m[2]) as i32) as usize,
+        ]
+    }
+
+    #[inline(always)]
     fn sample(&self, c: [f32; 3]) -> f32 {
-        let e = &self.e;
-        let i = ((c[0] + 0.5).clamp(0.0, e.max_c[0]) as i32) as usize;
-        let j = ((c[1] + 0.5).clamp(0.0, e.max_c[1]) as i32) as usize;
-        let k = ((c[2] + 0.5).clamp(0.0, e.max_c[2]) as i32) as usize;
-        self.values[i + e.sy * j + e.sz * k]
+        let [i, j, k] = self.corner(c);
+        self.values[i + self.e.sy * j + self.e.sz * k]
     }
 }
 
@@ -335,6 +387,15 @@ impl<'a> Trilinear<'a> {
 
 impl Reconstruct for Trilinear<'_> {
     #[inline(always)]
+    fn corner(&self, c: [f32; 3]) -> [usize; 3] {
+        [
+            self.axis(c[0], 0).0,
+            self.axis(c[1], 1).0,
+            self.axis(c[2], 2).0,
+        ]
+    }
+
+    #[inline(always)]
     fn sample(&self, c: [f32; 3]) -> f32 {
         let (i, fx) = self.axis(c[0], 0);
         let (j, fy) = self.axis(c[1], 1);
@@ -363,27 +424,59 @@ struct Path {
 }
 
 impl Path {
+    /// Shade every sample of the block, skipping those whose macrocell is invisible;
+    /// returns the samples reconstructed.
     #[inline(always)]
     fn run(
         &self,
         ray: &mut RayState,
         stop_below: f32,
+        skip: &Skip,
         rec: &impl Reconstruct,
         shade: &impl Shade,
     ) -> u64 {
-        for i in 0..self.n - 1 {
-            let f = i as f32;
-            let c = [
-                self.start[0] + f * self.step[0],
-                self.start[1] + f * self.step[1],
-                self.start[2] + f * self.step[2],
-            ];
-            shade.shade(ray, rec.sample(c), self.h);
+        let mut taken = 0;
+        for i in 0..self.n {
+            let (c, dt) = if i == self.n - 1 {
+                (self.last_mid, self.last_dt)
+            } else {
+                let f = i as f32;
+                (
+                    [
+                        self.start[0] + f * self.step[0],
+                        self.start[1] + f * self.step[1],
+                        self.start[2] + f * self.step[2],
+                    ],
+                    self.h,
+                )
+            };
+            if skip.invisible(rec.corner(c)) {
+                continue;
+            }
+            shade.shade(ray, rec.sample(c), dt);
+            taken += 1;
             if ray.max_transmittance() < stop_below {
-                return i + 1;
+                break;
             }
         }
-        shade.shade(ray, rec.sample(self.last_mid), self.last_dt);
-        self.n
+        taken
+    }
+}
+
+/// Which macrocells of the current brick are invisible (empty: skip nothing).
+struct Skip<'a> {
+    invisible: &'a [bool],
+    dims: [usize; 3],
+}
+
+impl Skip<'_> {
+    /// True when the macrocell holding sample corner `q` is invisible.
+    #[inline(always)]
+    fn invisible(&self, q: [usize; 3]) -> bool {
+        if self.invisible.is_empty() {
+            return false;
+        }
+        let m = q.map(|v| v >> MACRO_SHIFT);
+        self.invisible[m[0] + self.dims[0] * (m[1] + self.dims[1] * m[2])]
     }
 }

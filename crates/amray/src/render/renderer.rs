@@ -91,11 +91,7 @@ impl CpuRenderer {
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<(Image, RenderStats)> {
         let frame = camera.frame(width, height)?;
-        let volume = Volume {
-            partition: &self.partition,
-            bricks: self.bricks(optics),
-            optics,
-        };
+        let volume = Volume::new(&self.partition, self.bricks(optics), optics);
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
     }
 }
