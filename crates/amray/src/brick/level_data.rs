@@ -56,13 +56,20 @@ impl<'h> LevelData<'h> {
 
     /// The stored sample at index `q` of level `l`, if a level-`l` patch holds it.
     pub(super) fn stored(&self, l: usize, q: [i64; 3]) -> Option<f32> {
-        let cell = IBox::new(q, q.map(|v| v + 1));
         let patches = self.h.levels()[l].patches();
-        self.candidates(l, &cell).into_iter().find_map(|p| {
+        let lookup = |p: usize| {
             let sb = self.sample_box(&patches[p].bx);
             sb.contains(q)
                 .then(|| self.values[l][p][sb.linear_index(q)])
-        })
+        };
+        match self.h.centering() {
+            Centering::Cell => self.index[l].near_point(q).find_map(lookup),
+            // A vertex on a bin face may belong to a box binned only below it.
+            Centering::Vertex => {
+                let cell = IBox::new(q, q.map(|v| v + 1));
+                self.candidates(l, &cell).into_iter().find_map(lookup)
+            }
+        }
     }
 
     /// True when every cell around vertex `v` of level `l` inside the domain is covered

@@ -61,6 +61,19 @@ impl BoxIndex {
         )
     }
 
+    /// Indices of boxes that may contain cell `p` (without allocating): the boxes of its
+    /// bin and the oversize ones.
+    pub fn near_point(&self, p: [i64; 3]) -> impl Iterator<Item = usize> + '_ {
+        let key = p.map(|v| v.div_euclid(self.bin));
+        self.bins
+            .get(&key)
+            .map(|v| v.as_slice())
+            .unwrap_or(&[])
+            .iter()
+            .chain(&self.oversize)
+            .copied()
+    }
+
     /// Indices of boxes that may intersect `q`, sorted and without repeats.
     pub fn candidates(&self, q: &IBox) -> Vec<usize> {
         if q.is_empty() {
@@ -109,6 +122,12 @@ mod tests {
         for (i, b) in boxes.iter().enumerate() {
             if b.intersects(&q) {
                 assert!(found.contains(&i), "missed box {i}");
+            }
+            if b.contains([12, 11, 1]) {
+                assert!(
+                    index.near_point([12, 11, 1]).any(|j| j == i),
+                    "missed box {i} at a point"
+                );
             }
         }
     }
