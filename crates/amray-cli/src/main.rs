@@ -1,1 +1,45 @@
-fn main() {}
+//! The `amray` command-line tool: parses arguments and dispatches to one module per
+//! subcommand. Library errors are wrapped with context here and printed once.
+
+mod commands;
+mod dataset;
+mod progress;
+
+use clap::{Parser, Subcommand};
+
+/// Volume rendering of block-structured AMR simulation output.
+#[derive(Parser, Debug)]
+#[command(name = "amray", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print the levels, patches, fields and sizes of a dataset.
+    Info(commands::info::InfoArgs),
+    /// Write a dataset as an AMReX plotfile.
+    Convert(commands::convert::ConvertArgs),
+    /// Render the built-in first-star dataset to demo.png.
+    Demo(commands::demo::DemoArgs),
+    /// Render an image of a dataset (PNG, EXR or NPY).
+    Render(Box<commands::render::RenderArgs>),
+    /// Measure rendering speed on the synthetic presets.
+    Bench(commands::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(args) => commands::info::run(&args),
+        Command::Convert(args) => commands::convert::run(&args),
+        Command::Demo(args) => commands::demo::run(&args),
+        Command::Render(args) => commands::render::run(&args),
+        Command::Bench(args) => commands::bench::run(&args),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -4,6 +4,7 @@
 
 mod colormap;
 mod opacity;
+pub mod physical;
 mod table;
 mod transfer_function;
 

@@ -92,20 +92,19 @@ impl Preset {
                 ratios: &[2, 2, 2, 4],
                 overdensity: 30.0,
                 exponent: 1.75,
-                temperature_jump: 3.5,
                 max_size: 8,
                 ..common
             },
             Preset::Data2 => Knobs {
                 root: 64,
                 ratios: &[2, 2, 2, 2, 4],
-                overdensity: 15.0,
+                overdensity: 16.0,
                 ..common
             },
             Preset::Data3 => Knobs {
                 root: 128,
                 ratios: &[2, 2, 2, 2, 2, 4],
-                overdensity: 12.5,
+                overdensity: 13.0,
                 ..common
             },
         }

@@ -186,6 +186,7 @@ fn refine_level(
             // the blocking factor (it always is in the presets).
             let boxes = cluster(&flags, &lp.cluster)
                 .into_iter()
+                .flat_map(|c| clip_margin(c, &ext))
                 .map(|c| c.refine(b).intersect(parent))
                 .filter(|c| !c.is_empty())
                 .collect();
@@ -195,6 +196,18 @@ fn refine_level(
     let flagged = per_parent.iter().map(|(_, n)| n).sum();
     let children = per_parent.into_iter().flat_map(|(c, _)| c).collect();
     (children, flagged)
+}
+
+/// `bx` without the blocks within one block of `exterior`. Those blocks hold no flags
+/// (flagging cleared them), but a box may still reach them where clustering kept an
+/// unflagged cell; cutting them out keeps the nesting margin exact.
+fn clip_margin(bx: IBox, exterior: &[IBox]) -> Vec<IBox> {
+    let mut pieces = vec![bx];
+    for e in exterior {
+        let near = e.grow(1);
+        pieces = pieces.iter().flat_map(|p| p.subtract(&near)).collect();
+    }
+    pieces
 }
 
 fn level_report(boxes: &[IBox], flagged: u64, efficiency: Option<f64>) -> LevelReport {

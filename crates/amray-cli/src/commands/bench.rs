@@ -1,0 +1,174 @@
+//! `amray bench`: frames per second, samples per second and kD-tree build time on the
+//! synthetic presets at the paper's 760×700 viewport, for the speed targets.
+//! Everything is measured in one process so ratios between presets are meaningful.
+
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use amray::camera::Camera;
+use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
+use amray::partition::Partition;
+use amray::render::{CpuRenderer, RenderOptions};
+use amray::synth::{Preset, SynthOptions};
+
+/// Arguments of `amray bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Renderer to measure.
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    backend: Backend,
+    /// Run only this preset (data1, data2, data3).
+    #[arg(long)]
+    preset: Option<String>,
+    /// Print the results as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Frames rendered per preset after one warm-up frame.
+    #[arg(long, default_value_t = 3)]
+    frames: u32,
+    /// Image width.
+    #[arg(long, default_value_t = 760)]
+    width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 700)]
+    height: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Backend {
+    Cpu,
+}
+
+#[derive(Serialize)]
+struct Report {
+    backend: &'static str,
+    width: u32,
+    height: u32,
+    threads: usize,
+    step: f64,
+    results: Vec<PresetResult>,
+}
+
+#[derive(Serialize)]
+struct PresetResult {
+    preset: &'static str,
+    patches: usize,
+    cells: u64,
+    leaves: usize,
+    generate_s: f64,
+    kd_build_ms: f64,
+    bricks_s: f64,
+    frames: u32,
+    fps: f64,
+    msamples_per_s: f64,
+    samples_per_frame: u64,
+}
+
+/// The benchmark's transfer function: log density through inferno, with an opacity
+/// that is zero in the thin gas and partial elsewhere.
+pub fn bench_tf() -> TransferFunction {
+    TransferFunction::Colormap(ColormapTf {
+        colormap: "inferno".into(),
+        scale: Scale::Log,
+        range: None,
+        opacity: Opacity::Linear {
+            points: vec![[0.0, 0.0], [0.35, 0.0], [0.6, 0.3], [1.0, 1.0]],
+        },
+        opacity_scale: 4.0,
+    })
+}
+
+/// Run `amray bench`.
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.frames == 0 {
+        bail!("--frames must be at least 1");
+    }
+    let presets = match &args.preset {
+        Some(name) => vec![Preset::from_name(name)?],
+        None => Preset::ALL.to_vec(),
+    };
+    let opts = RenderOptions::default();
+    let mut results = Vec::new();
+    for preset in presets {
+        let r = bench_preset(preset, args, &opts)?;
+        if !args.json {
+            println!(
+                "{:<6} {:>5} patches {:>6} leaves {:>10} cells | kD-tree {:>7.2} ms | {:>6.2} fps {:>7.1} Msamples/s ({:.1} M/frame)",
+                r.preset,
+                r.patches,
+                r.leaves,
+                r.cells,
+                r.kd_build_ms,
+                r.fps,
+                r.msamples_per_s,
+                r.samples_per_frame as f64 / 1e6
+            );
+        }
+        results.push(r);
+    }
+    let report = Report {
+        backend: "cpu",
+        width: args.width,
+        height: args.height,
+        threads: rayon::current_num_threads(),
+        step: opts.step,
+        results,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let total: f64 = report
+            .results
+            .iter()
+            .map(|r| r.msamples_per_s * r.frames as f64 / r.fps)
+            .sum();
+        let time: f64 = report.results.iter().map(|r| r.frames as f64 / r.fps).sum();
+        println!(
+            "overall {:.1} Msamples/s on {} threads at {}x{}",
+            total / time,
+            report.threads,
+            args.width,
+            args.height
+        );
+    }
+    Ok(())
+}
+
+fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Result<PresetResult> {
+    let start = std::time::Instant::now();
+    let h = preset.generate(&SynthOptions::default())?;
+    let generate_s = start.elapsed().as_secs_f64();
+    // The tree is rebuilt a few times and the fastest build kept: one build is only
+    // milliseconds, below this machine's noise.
+    let mut kd = f64::INFINITY;
+    for _ in 0..5 {
+        let t = std::time::Instant::now();
+        std::hint::black_box(Partition::build(&h));
+        kd = kd.min(t.elapsed().as_secs_f64());
+    }
+    let renderer = CpuRenderer::new(&h, "density")?;
+    let optics = renderer.optics(&bench_tf())?;
+    let camera = Camera::overview(h.geometry(), 40.0);
+    renderer.render(&camera, args.width, args.height, &optics, opts)?;
+    let mut seconds = 0.0;
+    let mut samples = 0;
+    for _ in 0..args.frames {
+        let (_, stats) = renderer.render(&camera, args.width, args.height, &optics, opts)?;
+        seconds += stats.seconds;
+        samples += stats.samples;
+    }
+    Ok(PresetResult {
+        preset: preset.name(),
+        patches: h.num_patches(),
+        cells: h.levels().iter().map(|l| l.num_cells()).sum(),
+        leaves: renderer.partition().blocks().len(),
+        generate_s,
+        kd_build_ms: kd * 1e3,
+        bricks_s: renderer.brick_seconds,
+        frames: args.frames,
+        fps: args.frames as f64 / seconds,
+        msamples_per_s: samples as f64 / seconds / 1e6,
+        samples_per_frame: samples / args.frames as u64,
+    })
+}

@@ -1,0 +1,127 @@
+//! `amray demo`: the main job on the built-in dataset — the `data2` first-star preset
+//! rendered to `demo.png` with a three-quarter view and a log-density colormap — printing
+//! what it did and how long each stage took. It also writes `demo.toml`, the scene that
+//! reproduces the image with `amray render --scene demo.toml -o demo.png`.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+
+use amray::camera::Camera;
+use amray::image::{ToneMap, write_image};
+use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
+use amray::render::{CpuRenderer, RenderOptions};
+use amray::scene::{DataSource, ImageSize, Scene};
+use amray::synth::{Preset, SynthOptions};
+
+use crate::progress;
+
+/// Arguments of `amray demo`.
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    /// Output image.
+    #[arg(short, long, default_value = "demo.png")]
+    output: PathBuf,
+    /// Synthetic preset to render.
+    #[arg(long, default_value = "data2")]
+    preset: String,
+    /// Image width.
+    #[arg(long, default_value_t = 760)]
+    width: u32,
+    /// Image height.
+    #[arg(long, default_value_t = 700)]
+    height: u32,
+}
+
+/// The demo's transfer function: log density through inferno, transparent thin gas,
+/// glowing filaments and an opaque halo core.
+pub fn demo_tf() -> TransferFunction {
+    TransferFunction::Colormap(ColormapTf {
+        colormap: "inferno".into(),
+        scale: Scale::Log,
+        range: None,
+        opacity: Opacity::Linear {
+            points: vec![[0.0, 0.0], [0.3, 0.0], [0.55, 0.15], [0.8, 0.6], [1.0, 1.0]],
+        },
+        opacity_scale: 6.0,
+    })
+}
+
+/// Run `amray demo`.
+pub fn run(args: &DemoArgs) -> Result<()> {
+    let total = std::time::Instant::now();
+    let preset = Preset::from_name(&args.preset)?;
+    let opts = SynthOptions::default();
+    let t = std::time::Instant::now();
+    let h = preset.generate(&opts)?;
+    let cells: u64 = h.levels().iter().map(|l| l.num_cells()).sum();
+    println!(
+        "generated {} (synthetic first star, seed {}): {} levels, {} patches, {} cells in {:.2} s",
+        preset.name(),
+        opts.seed,
+        h.levels().len(),
+        h.num_patches(),
+        cells,
+        t.elapsed().as_secs_f64()
+    );
+    let scene = Scene {
+        data: DataSource {
+            path: None,
+            synth: Some(preset.name().into()),
+            seed: Some(opts.seed),
+        },
+        field: "density".into(),
+        image: ImageSize {
+            width: args.width,
+            height: args.height,
+        },
+        camera: Camera::overview(h.geometry(), 40.0),
+        transfer_function: demo_tf(),
+        render: RenderOptions::default(),
+        tone_map: ToneMap::default(),
+    };
+    let renderer = CpuRenderer::new(&h, &scene.field)?;
+    println!(
+        "kD-tree: {} blocks from {} patches in {:.1} ms; bricks filled in {:.2} s",
+        renderer.partition().blocks().len(),
+        h.num_patches(),
+        renderer.partition_seconds * 1e3,
+        renderer.brick_seconds
+    );
+    let optics = renderer.optics(&scene.transfer_function)?;
+    let bar = progress::bar("rendering", 0);
+    let (image, stats) = renderer.render_with_progress(
+        &scene.camera,
+        scene.image.width,
+        scene.image.height,
+        &optics,
+        &scene.render,
+        &|done, n| {
+            bar.set_length(n);
+            bar.set_position(done);
+        },
+    )?;
+    bar.finish_and_clear();
+    println!(
+        "rendered {}x{} (log density, inferno, step {} dx) in {:.2} s: {:.1} M samples, {:.1} Msamples/s",
+        scene.image.width,
+        scene.image.height,
+        scene.render.step,
+        stats.seconds,
+        stats.samples as f64 / 1e6,
+        stats.samples as f64 / stats.seconds / 1e6
+    );
+    write_image(&args.output, &image, &scene.tone_map)?;
+    let scene_path = args.output.with_extension("toml");
+    scene.save(&scene_path)?;
+    println!(
+        "wrote {} and {} (reproduce with: amray render --scene {} -o {}) in {:.2} s total",
+        args.output.display(),
+        scene_path.display(),
+        scene_path.display(),
+        args.output.display(),
+        total.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,57 @@
+//! Choosing the input dataset: a path on disk (format detected from it) or a built-in
+//! synthetic preset. Shared by every subcommand that reads data.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use amray::Hierarchy;
+use amray::scene::DataSource;
+use amray::synth::{Preset, SynthOptions};
+
+/// Where the data come from: exactly one of a path or `--synth`.
+#[derive(Args, Debug, Clone)]
+#[group(required = true, multiple = false)]
+pub struct DatasetArgs {
+    /// A dataset on disk (an AMReX plotfile directory).
+    pub path: Option<PathBuf>,
+    /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³).
+    #[arg(long, value_name = "PRESET")]
+    pub synth: Option<String>,
+}
+
+/// Options of the synthetic generator, shown with `--synth`.
+#[derive(Args, Debug, Clone)]
+pub struct SynthArgs {
+    /// Random seed of the synthetic dataset.
+    #[arg(long, default_value_t = SynthOptions::default().seed)]
+    pub seed: u64,
+}
+
+/// Open the dataset the user named.
+pub fn open(data: &DatasetArgs, synth: &SynthArgs) -> Result<Hierarchy> {
+    open_source(&DataSource {
+        path: data.path.clone(),
+        synth: data.synth.clone(),
+        seed: Some(synth.seed),
+    })
+}
+
+/// Open a dataset described as in a scene file.
+pub fn open_source(data: &DataSource) -> Result<Hierarchy> {
+    if let Some(name) = &data.synth {
+        let preset = Preset::from_name(name)?;
+        let opts = SynthOptions {
+            seed: data.seed.unwrap_or(SynthOptions::default().seed),
+            ..SynthOptions::default()
+        };
+        return preset
+            .generate(&opts)
+            .with_context(|| format!("generating synthetic preset {name}"));
+    }
+    let Some(path) = &data.path else {
+        anyhow::bail!("the scene names no dataset: give a path or --synth PRESET");
+    };
+    amray::io::open(path).with_context(|| format!("reading {}", path.display()))
+}

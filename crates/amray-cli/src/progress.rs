@@ -1,0 +1,18 @@
+//! Progress bars for long work (indicatif), hidden when stderr is not a terminal so that
+//! logs and tests stay clean.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A bar with a message, position, length and ETA.
+pub fn bar(message: &'static str, len: u64) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg:>10} [{bar:40}] {pos}/{len} {elapsed_precise} ETA {eta}",
+        )
+        .expect("the template is valid")
+        .progress_chars("=> "),
+    );
+    bar.set_message(message);
+    bar
+}

@@ -1,0 +1,8 @@
+//! End-to-end tests of the `amray` binary: one test binary, a module per subcommand,
+//! a temp dir per test.
+
+mod util;
+
+mod convert;
+mod info;
+mod render;

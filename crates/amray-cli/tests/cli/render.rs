@@ -1,0 +1,153 @@
+//! `amray render`: outputs, scene files that reproduce an image, and clear errors.
+
+use crate::util::{amray, amray_ok, fixture};
+
+fn read_npy(path: &std::path::Path) -> (Vec<usize>, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY");
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    let shape_start = header.find("'shape': (").unwrap() + 10;
+    let shape_end = header[shape_start..].find(')').unwrap() + shape_start;
+    let shape: Vec<usize> = header[shape_start..shape_end]
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
+    let data = bytes[10 + header_len..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
+    (shape, data)
+}
+
+#[test]
+fn projection_along_z_is_the_column_integral() {
+    // two_level_f64: density = 1 + x + 2y + 3z at cell centres on [0,1]^3, level 0 of
+    // 16³ cells, level 1 of 32³ cells over [0.25, 0.75]³. A point on a cell face belongs to
+    // the cell above it (half-open cells).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.npy");
+    let data = fixture("two_level_f64");
+    amray_ok(&[
+        "render",
+        data.to_str().unwrap(),
+        "--tf",
+        "projection",
+        "--view",
+        "z",
+        "--width",
+        "16",
+        "--interp",
+        "nearest",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let (shape, v) = read_npy(&out);
+    assert_eq!(shape, vec![16, 16, 3]);
+    for row in 0..16 {
+        for col in 0..16 {
+            let x = (col as f64 + 0.5) / 16.0;
+            let y = 1.0 - (row as f64 + 0.5) / 16.0;
+            let centre = |v: f64, n: f64| ((v * n).floor() + 0.5) / n;
+            let refined = |v: f64| (0.25..0.75).contains(&v);
+            let mut want = 0.0;
+            for k in 0..32 {
+                let z = (k as f64 + 0.5) / 32.0;
+                let n = if refined(x) && refined(y) && refined(z) {
+                    32.0
+                } else {
+                    16.0
+                };
+                want += (1.0 + centre(x, n) + 2.0 * centre(y, n) + 3.0 * centre(z, n)) / 32.0;
+            }
+            let got = v[(row * 16 + col) * 3] as f64;
+            assert!(
+                (got - want).abs() < 1e-5,
+                "pixel ({col},{row}): {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_saved_scene_reproduces_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.png");
+    let b = dir.path().join("b.png");
+    let scene = dir.path().join("scene.toml");
+    let data = fixture("three_level_mixed_f32_be");
+    amray_ok(&[
+        "render",
+        data.to_str().unwrap(),
+        "--log",
+        "--cmap",
+        "magma",
+        "--width",
+        "48",
+        "--height",
+        "40",
+        "--position",
+        "3,-4,5",
+        "--save-scene",
+        scene.to_str().unwrap(),
+        "-o",
+        a.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("magma") && text.contains("log"), "{text}");
+    amray_ok(&[
+        "render",
+        "--scene",
+        scene.to_str().unwrap(),
+        "-o",
+        b.to_str().unwrap(),
+    ]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn bad_requests_fail_clearly_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = fixture("two_level_f64");
+    let out = dir.path().join("x.tiff");
+    let r = amray(&[
+        "render",
+        data.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("tiff"));
+
+    let out = dir.path().join("x.png");
+    let r = amray(&[
+        "render",
+        data.to_str().unwrap(),
+        "--field",
+        "pressure",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        err.contains("pressure") && err.contains("density") && err.contains("level_id"),
+        "{err}"
+    );
+
+    let r = amray(&[
+        "render",
+        data.to_str().unwrap(),
+        "--step",
+        "0",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}
