@@ -224,6 +224,23 @@ impl Frame {
         self.forward
     }
 
+    /// Unit vector to the image's right.
+    pub fn right(&self) -> [f64; 3] {
+        self.right
+    }
+
+    /// Unit vector up in the image.
+    pub fn up(&self) -> [f64; 3] {
+        self.up
+    }
+
+    /// Half the image plane's width and height, as [`ray`](Self::ray) scales them: world
+    /// units for an orthographic lens, tangents of the half angles for a perspective one.
+    /// Renderers that generate rays elsewhere (the GPU) need these to match `ray` exactly.
+    pub fn half_extent(&self) -> (f64, f64) {
+        (self.half_width, self.half_height)
+    }
+
     /// The ray through image point `(x, y)` in pixel units (`(0.5, 0.5)` is the centre
     /// of the top-left pixel): origin and unit direction. Orthographic origins lie on the
     /// image plane through the camera position.

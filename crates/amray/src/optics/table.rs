@@ -167,6 +167,19 @@ impl Optics {
 }
 
 impl Table {
+    /// The entries `(ε_R, ε_G, ε_B, κ)`, evenly spaced over the mapped range, for
+    /// renderers that evaluate the table elsewhere (the GPU copies it verbatim).
+    pub fn entries(&self) -> &[[f32; 4]] {
+        &self.entries
+    }
+
+    /// `(lo, inv_span)`: a value `v` sits at table position
+    /// `clamp((v − lo) · inv_span, 0, 1) · (entries − 1)` (NaN at 0), as in
+    /// [`lookup`](Self::lookup).
+    pub fn mapping(&self) -> (f32, f32) {
+        (self.lo, self.inv_span)
+    }
+
     /// Continuous table position of `v` (in the table's value space), clamped.
     #[inline]
     fn position(&self, v: f32) -> f32 {

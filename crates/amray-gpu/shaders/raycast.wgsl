@@ -1,0 +1,465 @@
+// The GPU ray caster: one invocation per pixel, mirroring amray's CPU renderer
+// (crates/amray/src/render/cpu.rs) step for step so that the images agree:
+//
+// - ray generation as `camera::Frame::ray`, orthographic rays moved back as `cpu::cast`;
+// - kD-tree traversal as `Partition::traverse_pruned`, with the same near/far tie rule
+//   (`o < plane || (o == plane && d < 0)`) and the same t-interval splitting;
+// - per block the same march: brick coordinates set up in `real`, samples stepped in
+//   f32 from `start` by `step`, the exact last interval at `last_mid` over `last_dt`;
+// - the same reconstruction (nearest or trilinear, ghost layer in the brick), the same
+//   table look-up, the same exact emission–absorption segment, early termination and
+//   macrocell skipping.
+//
+// `real` is f64 where the adapter has SHADER_F64 and f32 elsewhere (the host replaces
+// the `alias` line). The CPU does ray setup and traversal in f64: with f64 here, rays
+// that lie exactly in a split plane or a cell face (common in axis-aligned views) take
+// the same side as on the CPU, which decides whole pixels under nearest sampling.
+// Everything per sample is f32 on both sides.
+
+alias real = f64;
+
+// Replaced by the host with the tree's depth (the stack never holds more entries).
+const STACK: u32 = 64u;
+const MACRO_SHIFT: u32 = 3u;
+// Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
+const LEAF: u32 = 3u;
+// Words per node and per block record in `words`.
+const NODE_WORDS: u32 = 4u;
+const BLOCK_WORDS: u32 = 16u;
+
+// Per-frame reals, as one array so that the host writes the same numbers in f32 or f64:
+//  0..2 eye/position, 4..6 right, 8..10 up, 12..14 forward,
+//  16 half_width, 17 half_height, 18 width, 19 height,
+//  20..22 domain lo, 24..26 domain hi,
+//  32 + 4 l: dx_l (3) and the step h_l of level l.
+struct FrameReals {
+    v: array<vec4<real>, 40>,
+};
+
+struct Params {
+    width: u32,
+    height: u32,
+    perspective: u32,
+    // 1: nearest sampling (cell-centred data), 0: trilinear.
+    nearest: u32,
+    // 0: projection (ε = v, κ = 0), 1: colormap table (grey κ).
+    optics: u32,
+    // 1: prune invisible subtrees and skip invisible macrocells.
+    skip: u32,
+    root: u32,
+    // First word of the block records in `words`.
+    block_base: u32,
+    table_lo: f32,
+    table_inv_span: f32,
+    stop_below: f32,
+    // 0.5 for cell-centred samples, 0 for vertex-centred.
+    shift: f32,
+    // First word of the macrocell flags in `tf` (after the table and the node flags).
+    macro_base: u32,
+    // First word of the per-node pruning flags in `tf`.
+    node_flag_base: u32,
+    // Entries in the table (at least 2).
+    table_len: u32,
+    _pad: u32,
+};
+
+@group(0) @binding(0) var<uniform> fr: FrameReals;
+@group(0) @binding(1) var<uniform> params: Params;
+// Split planes per node (physical coordinates).
+@group(0) @binding(2) var<storage, read> planes: array<real>;
+// Nodes (4 words each) then block records (16 words each).
+@group(0) @binding(3) var<storage, read> words: array<u32>;
+// Per transfer function: table (table_len × (ε_R, ε_G, ε_B, κ) as f32 bits), node pruning
+// flags, macrocell invisibility flags.
+@group(0) @binding(4) var<storage, read> tf: array<u32>;
+// Per pixel: radiance RGB then transmittance RGB.
+@group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
+// Per workgroup: samples taken and sample positions skipped.
+@group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
+@group(0) @binding(7) var<storage, read> data0: array<f32>;
+@group(0) @binding(8) var<storage, read> data1: array<f32>;
+@group(0) @binding(9) var<storage, read> data2: array<f32>;
+@group(0) @binding(10) var<storage, read> data3: array<f32>;
+
+var<workgroup> wg_taken: atomic<u32>;
+var<workgroup> wg_skipped: atomic<u32>;
+
+fn fr_get(i: u32) -> real {
+    return fr.v[i / 4u][i % 4u];
+}
+
+fn fr_vec3(i: u32) -> vec3<real> {
+    return vec3<real>(fr_get(i), fr_get(i + 1u), fr_get(i + 2u));
+}
+
+fn load(chunk: u32, i: u32) -> f32 {
+    switch chunk {
+        case 0u: { return data0[i]; }
+        case 1u: { return data1[i]; }
+        case 2u: { return data2[i]; }
+        default: { return data3[i]; }
+    }
+}
+
+struct Ray {
+    radiance: vec3<f32>,
+    transmittance: vec3<f32>,
+};
+
+fn max_t(r: Ray) -> f32 {
+    return max(max(r.transmittance.x, r.transmittance.y), r.transmittance.z);
+}
+
+// What one block visit needs about its brick.
+struct Brick {
+    chunk: u32,
+    offset: u32,
+    dims: vec3<u32>,
+    macro_dims: vec3<u32>,
+    macro_offset: u32,
+};
+
+fn table_entry(i: u32) -> vec4<f32> {
+    let b = 4u * i;
+    return vec4<f32>(
+        bitcast<f32>(tf[b]),
+        bitcast<f32>(tf[b + 1u]),
+        bitcast<f32>(tf[b + 2u]),
+        bitcast<f32>(tf[b + 3u]),
+    );
+}
+
+// `Table::lookup`: linear interpolation over the clamped table position.
+fn lookup(v: f32) -> vec4<f32> {
+    var t = clamp((v - params.table_lo) * params.table_inv_span, 0.0, 1.0);
+    if (t != t) {
+        t = 0.0;
+    }
+    let x = t * f32(params.table_len - 1u);
+    let i = min(u32(x), params.table_len - 2u);
+    let f = x - f32(i);
+    let a = table_entry(i);
+    let b = table_entry(i + 1u);
+    return a + f * (b - a);
+}
+
+// `RayState::segment_grey` (and the projection's pure emission).
+fn shade(ray: ptr<function, Ray>, v: f32, dt: f32) {
+    if (params.optics == 0u) {
+        (*ray).radiance += (*ray).transmittance * v * dt;
+        return;
+    }
+    let e = lookup(v);
+    let k = e.w;
+    let tau = k * dt;
+    let ex = exp(-tau);
+    var w: f32;
+    if (tau > 0.01) {
+        w = (1.0 - ex) / k;
+    } else {
+        w = dt * (1.0 - tau * (0.5 - tau / 6.0));
+    }
+    (*ray).radiance += (*ray).transmittance * e.xyz * w;
+    (*ray).transmittance *= ex;
+}
+
+// The lowest sample a look-up at brick coordinate `c` reads (as `Reconstruct::corner`).
+fn corner(b: Brick, c: vec3<f32>) -> vec3<u32> {
+    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
+    if (params.nearest == 1u) {
+        return vec3<u32>(vec3<i32>(clamp(c + vec3<f32>(0.5), vec3<f32>(0.0), max_c)));
+    }
+    let lim = vec3<i32>(max(vec3<i32>(b.dims) - vec3<i32>(2), vec3<i32>(0)));
+    let v = clamp(c, vec3<f32>(0.0), max_c);
+    return vec3<u32>(min(vec3<i32>(v), lim));
+}
+
+fn sample(b: Brick, c: vec3<f32>) -> f32 {
+    let sy = b.dims.x;
+    let sz = b.dims.x * b.dims.y;
+    if (params.nearest == 1u) {
+        let q = corner(b, c);
+        return load(b.chunk, b.offset + q.x + sy * q.y + sz * q.z);
+    }
+    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
+    let v = clamp(c, vec3<f32>(0.0), max_c);
+    let q = corner(b, c);
+    let f = v - vec3<f32>(q);
+    let ox = select(0u, 1u, b.dims.x > 1u);
+    let oy = select(0u, sy, b.dims.y > 1u);
+    let oz = select(0u, sz, b.dims.z > 1u);
+    let base = b.offset + q.x + sy * q.y + sz * q.z;
+    let ch = b.chunk;
+    let v000 = load(ch, base);
+    let v100 = load(ch, base + ox);
+    let v010 = load(ch, base + oy);
+    let v110 = load(ch, base + oy + ox);
+    let v001 = load(ch, base + oz);
+    let v101 = load(ch, base + oz + ox);
+    let v011 = load(ch, base + oz + oy);
+    let v111 = load(ch, base + oz + oy + ox);
+    let x00 = v000 + f.x * (v100 - v000);
+    let x10 = v010 + f.x * (v110 - v010);
+    let x01 = v001 + f.x * (v101 - v001);
+    let x11 = v011 + f.x * (v111 - v011);
+    let y0 = x00 + f.y * (x10 - x00);
+    let y1 = x01 + f.y * (x11 - x01);
+    return y0 + f.z * (y1 - y0);
+}
+
+fn invisible(b: Brick, q: vec3<u32>) -> bool {
+    if (params.skip == 0u) {
+        return false;
+    }
+    let m = q >> vec3<u32>(MACRO_SHIFT);
+    let i = m.x + b.macro_dims.x * (m.y + b.macro_dims.y * m.z);
+    return tf[params.macro_base + b.macro_offset + i] != 0u;
+}
+
+// Samples taken and skipped by this invocation.
+struct Counters {
+    taken: u32,
+    skipped: u32,
+};
+
+// `cpu::march` for block `blk` over [t0, t1].
+fn march(
+    blk: u32,
+    t0: real,
+    t1: real,
+    o: vec3<real>,
+    d: vec3<real>,
+    ray: ptr<function, Ray>,
+    counters: ptr<function, Counters>,
+) {
+    let r = params.block_base + BLOCK_WORDS * blk;
+    let level = words[r];
+    var b: Brick;
+    b.chunk = words[r + 1u];
+    b.offset = words[r + 2u];
+    b.dims = vec3<u32>(words[r + 3u], words[r + 4u], words[r + 5u]);
+    let lo = vec3<real>(vec3<i32>(
+        bitcast<i32>(words[r + 6u]),
+        bitcast<i32>(words[r + 7u]),
+        bitcast<i32>(words[r + 8u]),
+    ));
+    b.macro_dims = vec3<u32>(words[r + 9u], words[r + 10u], words[r + 11u]);
+    b.macro_offset = words[r + 12u];
+
+    let dx = fr_vec3(32u + 4u * level);
+    let h = fr_get(32u + 4u * level + 3u);
+    let prob_lo = fr_vec3(20u);
+    let shift = real(params.shift);
+    // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
+    let c0 = (o - prob_lo) / dx - lo - vec3<real>(shift);
+    let cd = d / dx;
+    let n = max(u32(ceil((t1 - t0) / h)), 1u);
+    let start = vec3<f32>(c0 + (t0 + real(0.5) * h) * cd);
+    let step = vec3<f32>(h * cd);
+    let t_last = t0 + real(n - 1u) * h;
+    let last_mid = vec3<f32>(c0 + real(0.5) * (t_last + t1) * cd);
+    let last_dt = f32(t1 - t_last);
+    let hf = f32(h);
+
+    let full = n - 1u;
+    for (var i = 0u; i < full; i++) {
+        let c = start + f32(i) * step;
+        if (invisible(b, corner(b, c))) {
+            (*counters).skipped += 1u;
+            continue;
+        }
+        shade(ray, sample(b, c), hf);
+        (*counters).taken += 1u;
+        if (max_t(*ray) < params.stop_below) {
+            return;
+        }
+    }
+    if (invisible(b, corner(b, last_mid))) {
+        (*counters).skipped += 1u;
+    } else {
+        shade(ray, sample(b, last_mid), last_dt);
+        (*counters).taken += 1u;
+    }
+}
+
+// `partition::clip_ray_to_box`: the parametric interval inside the box, if any.
+fn clip(o: vec3<real>, d: vec3<real>, lo: vec3<real>, hi: vec3<real>, out_t: ptr<function, vec2<real>>) -> bool {
+    var t0 = real(-3.0e38);
+    var t1 = real(3.0e38);
+    var entered = false;
+    for (var a = 0u; a < 3u; a++) {
+        if (d[a] == real(0.0)) {
+            if (o[a] < lo[a] || o[a] > hi[a]) {
+                return false;
+            }
+            continue;
+        }
+        let inv = real(1.0) / d[a];
+        var ta = (lo[a] - o[a]) * inv;
+        var tb = (hi[a] - o[a]) * inv;
+        if (ta > tb) {
+            let s = ta;
+            ta = tb;
+            tb = s;
+        }
+        if (entered) {
+            t0 = max(t0, ta);
+            t1 = min(t1, tb);
+        } else {
+            t0 = ta;
+            t1 = tb;
+            entered = true;
+        }
+    }
+    if (!entered) {
+        // A zero direction: the CPU's interval is (-inf, inf), never taken by a ray.
+        return false;
+    }
+    *out_t = vec2<real>(t0, t1);
+    return t0 < t1;
+}
+
+fn pruned(node: u32) -> bool {
+    return params.skip == 1u && tf[params.node_flag_base + node] != 0u;
+}
+
+// `Partition::traverse_pruned` over t in [0, inf), marching every visited block.
+fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) -> Ray {
+    var ray: Ray;
+    ray.radiance = vec3<f32>(0.0);
+    ray.transmittance = vec3<f32>(1.0);
+    var span: vec2<real>;
+    if (!clip(o, d, fr_vec3(20u), fr_vec3(24u), &span)) {
+        return ray;
+    }
+    var ta = max(span.x, real(0.0));
+    var tb = span.y;
+    if (ta >= tb) {
+        return ray;
+    }
+    var st_node: array<u32, STACK>;
+    var st_a: array<real, STACK>;
+    var st_b: array<real, STACK>;
+    var top = 0u;
+    var node = params.root;
+    loop {
+        let skip = pruned(node);
+        let kind = words[NODE_WORDS * node];
+        if (!skip && kind != LEAF) {
+            let low = words[NODE_WORDS * node + 1u];
+            let high = words[NODE_WORDS * node + 2u];
+            let plane = planes[node];
+            let oa = o[kind];
+            let da = d[kind];
+            let low_is_near = oa < plane || (oa == plane && da < real(0.0));
+            var near = high;
+            var far = low;
+            if (low_is_near) {
+                near = low;
+                far = high;
+            }
+            if (da == real(0.0)) {
+                node = near;
+                continue;
+            }
+            let ts = (plane - oa) / da;
+            if (ts >= tb || ts < real(0.0)) {
+                node = near;
+            } else if (ts <= ta) {
+                node = far;
+            } else {
+                st_node[top] = far;
+                st_a[top] = ts;
+                st_b[top] = tb;
+                top += 1u;
+                node = near;
+                tb = ts;
+            }
+            continue;
+        }
+        if (!skip && ta < tb) {
+            march(words[NODE_WORDS * node + 1u], ta, tb, o, d, &ray, counters);
+            if (max_t(ray) < params.stop_below) {
+                return ray;
+            }
+        }
+        if (top == 0u) {
+            return ray;
+        }
+        top -= 1u;
+        node = st_node[top];
+        ta = st_a[top];
+        tb = st_b[top];
+    }
+    return ray;
+}
+
+// `Frame::ray` plus `cpu::cast`'s move back of orthographic origins.
+fn camera_ray(px: u32, py: u32, o_out: ptr<function, vec3<real>>, d_out: ptr<function, vec3<real>>) {
+    let x = real(px) + real(0.5);
+    let y = real(py) + real(0.5);
+    let width = fr_get(18u);
+    let height = fr_get(19u);
+    let sx = (real(2.0) * x / width - real(1.0)) * fr_get(16u);
+    let sy = (real(1.0) - real(2.0) * y / height) * fr_get(17u);
+    let pos = fr_vec3(0u);
+    let right = fr_vec3(4u);
+    let up = fr_vec3(8u);
+    let fwd = fr_vec3(12u);
+    if (params.perspective == 1u) {
+        let v = fwd + sx * right + sy * up;
+        let n = sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+        *o_out = pos;
+        *d_out = v / n;
+        return;
+    }
+    let o = pos + sx * right + sy * up;
+    let lo = fr_vec3(20u);
+    let hi = fr_vec3(24u);
+    let centre = real(0.5) * (lo + hi);
+    let e = hi - lo;
+    let diag = sqrt(e.x * e.x + e.y * e.y + e.z * e.z);
+    let c = centre - o;
+    let to_centre = sqrt(c.x * c.x + c.y * c.y + c.z * c.z);
+    let back = diag + to_centre;
+    *o_out = o - back * fwd;
+    *d_out = fwd;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(
+    @builtin(global_invocation_id) gid: vec3<u32>,
+    @builtin(local_invocation_index) lid: u32,
+    @builtin(workgroup_id) wid: vec3<u32>,
+    @builtin(num_workgroups) nwg: vec3<u32>,
+) {
+    if (lid == 0u) {
+        atomicStore(&wg_taken, 0u);
+        atomicStore(&wg_skipped, 0u);
+    }
+    workgroupBarrier();
+    var counters: Counters;
+    counters.taken = 0u;
+    counters.skipped = 0u;
+    if (gid.x < params.width && gid.y < params.height) {
+        var o: vec3<real>;
+        var d: vec3<real>;
+        camera_ray(gid.x, gid.y, &o, &d);
+        let ray = integrate(o, d, &counters);
+        let p = 6u * (gid.y * params.width + gid.x);
+        out_px[p] = ray.radiance.x;
+        out_px[p + 1u] = ray.radiance.y;
+        out_px[p + 2u] = ray.radiance.z;
+        out_px[p + 3u] = ray.transmittance.x;
+        out_px[p + 4u] = ray.transmittance.y;
+        out_px[p + 5u] = ray.transmittance.z;
+    }
+    atomicAdd(&wg_taken, counters.taken);
+    atomicAdd(&wg_skipped, counters.skipped);
+    workgroupBarrier();
+    if (lid == 0u) {
+        let w = wid.y * nwg.x + wid.x;
+        wg_stats[2u * w] = atomicLoad(&wg_taken);
+        wg_stats[2u * w + 1u] = atomicLoad(&wg_skipped);
+    }
+}

@@ -1,0 +1,134 @@
+//! The adapter and device: chosen once, with every limit the adapter offers, and
+//! described for `amray info --gpu`.
+
+use crate::{Error, Result};
+
+/// What the renderer knows about the adapter it runs on.
+#[derive(Clone, Debug)]
+pub struct AdapterReport {
+    /// Adapter name, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub name: String,
+    /// Backend, e.g. "Vulkan".
+    pub backend: String,
+    /// Device type: discrete, integrated, virtual, CPU or other.
+    pub device_type: String,
+    /// Driver name.
+    pub driver: String,
+    /// Driver version and details.
+    pub driver_info: String,
+    /// True when the adapter has 64-bit floats in shaders (ray setup and traversal then
+    /// run in f64, exactly as on the CPU).
+    pub shader_f64: bool,
+    /// Largest storage buffer binding, bytes.
+    pub max_storage_buffer_binding_size: u64,
+    /// Largest buffer, bytes.
+    pub max_buffer_size: u64,
+    /// Storage buffers per shader stage.
+    pub max_storage_buffers_per_shader_stage: u32,
+    /// Workgroups per dispatch dimension.
+    pub max_compute_workgroups_per_dimension: u32,
+    /// Invocations per workgroup.
+    pub max_compute_invocations_per_workgroup: u32,
+    /// Largest 3D texture edge (for comparison with a texture atlas).
+    pub max_texture_dimension_3d: u32,
+}
+
+impl AdapterReport {
+    fn new(adapter: &wgpu::Adapter) -> AdapterReport {
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        AdapterReport {
+            name: info.name,
+            backend: format!("{:?}", info.backend),
+            device_type: format!("{:?}", info.device_type),
+            driver: info.driver,
+            driver_info: info.driver_info,
+            shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+            max_buffer_size: limits.max_buffer_size,
+            max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
+            max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+            max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+            max_texture_dimension_3d: limits.max_texture_dimension_3d,
+        }
+    }
+}
+
+impl std::fmt::Display for AdapterReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "adapter:      {}", self.name)?;
+        writeln!(f, "backend:      {}", self.backend)?;
+        writeln!(f, "device type:  {}", self.device_type)?;
+        writeln!(f, "driver:       {} ({})", self.driver, self.driver_info)?;
+        writeln!(f, "shader f64:   {}", self.shader_f64)?;
+        writeln!(
+            f,
+            "limits:       storage binding {} B, buffer {} B, {} storage buffers/stage, \
+             {} workgroups/dim, {} invocations/workgroup, 3D texture {}",
+            self.max_storage_buffer_binding_size,
+            self.max_buffer_size,
+            self.max_storage_buffers_per_shader_stage,
+            self.max_compute_workgroups_per_dimension,
+            self.max_compute_invocations_per_workgroup,
+            self.max_texture_dimension_3d
+        )
+    }
+}
+
+/// An adapter with its device and queue.
+#[derive(Debug)]
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter, described.
+    pub report: AdapterReport,
+}
+
+fn request_adapter() -> Result<wgpu::Adapter> {
+    // WGPU_BACKEND and friends still choose, as in every wgpu program.
+    let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    let backends = desc.backends;
+    let instance = wgpu::Instance::new(desc);
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        ..Default::default()
+    }))
+    .map_err(|_| Error::NoAdapter {
+        backends: format!("{backends:?}"),
+    })
+}
+
+/// Describe the adapter the renderer would use, without creating a device.
+pub fn adapter_info() -> Result<AdapterReport> {
+    Ok(AdapterReport::new(&request_adapter()?))
+}
+
+impl GpuContext {
+    /// Pick the best adapter and open a device with all of its limits (the renderer
+    /// sizes its bindings from them) and 64-bit shader floats where available.
+    pub fn new() -> Result<GpuContext> {
+        let adapter = request_adapter()?;
+        let report = AdapterReport::new(&adapter);
+        let mut required_features = wgpu::Features::empty();
+        if report.shader_f64 {
+            required_features |= wgpu::Features::SHADER_F64;
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("amray"),
+            required_features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Device {
+            adapter: report.name.clone(),
+            reason: e.to_string(),
+        })?;
+        Ok(GpuContext {
+            device,
+            queue,
+            report,
+        })
+    }
+}

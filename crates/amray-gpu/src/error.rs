@@ -1,0 +1,78 @@
+//! The GPU renderer's typed error: what failed and, for sizes, the numbers involved.
+
+/// What can go wrong setting up or running the GPU renderer.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// No adapter (GPU or software rasteriser) was found.
+    #[error(
+        "no GPU adapter found (tried backends {backends}); install a Vulkan driver such as Mesa lavapipe"
+    )]
+    NoAdapter {
+        /// The backends that were asked for.
+        backends: String,
+    },
+    /// The adapter refused to create a device.
+    #[error("adapter {adapter}: could not create a device: {reason}")]
+    Device {
+        /// Adapter name.
+        adapter: String,
+        /// wgpu's message.
+        reason: String,
+    },
+    /// The adapter's limits cannot hold the renderer's fixed set of bindings.
+    #[error("adapter {adapter}: {what} is {have}, the renderer needs {need}")]
+    Limit {
+        /// Adapter name.
+        adapter: String,
+        /// Which limit.
+        what: &'static str,
+        /// The adapter's value.
+        have: u64,
+        /// What the renderer needs.
+        need: u64,
+    },
+    /// The bricks of a dataset do not fit the adapter's storage bindings.
+    #[error(
+        "dataset does not fit adapter {adapter}: {what} needs {need_bytes} bytes, but the renderer has \
+         {bindings} brick bindings of at most {binding_bytes} bytes each ({available_bytes} bytes in all)"
+    )]
+    TooLarge {
+        /// Adapter name.
+        adapter: String,
+        /// What did not fit (the whole field, or one brick).
+        what: String,
+        /// Bytes it needs.
+        need_bytes: u64,
+        /// Largest storage binding of the adapter, in bytes.
+        binding_bytes: u64,
+        /// Brick bindings the shader has.
+        bindings: u32,
+        /// Bytes that all bindings together can hold for this dataset's bricks.
+        available_bytes: u64,
+    },
+    /// The kD-tree or hierarchy exceeds what the shader is built for.
+    #[error("{what} is {have}, the GPU renderer supports at most {max}")]
+    Unsupported {
+        /// What is too large.
+        what: &'static str,
+        /// Its value.
+        have: u64,
+        /// The largest supported value.
+        max: u64,
+    },
+    /// A GPU operation failed (validation, out of memory, lost device, mapping).
+    #[error("GPU error during {during}: {reason}")]
+    Gpu {
+        /// What the renderer was doing.
+        during: &'static str,
+        /// wgpu's message.
+        reason: String,
+    },
+    /// A library error (unknown field, bad camera, reading data, ...).
+    #[error(transparent)]
+    Amray(#[from] amray::Error),
+}
+
+/// The GPU renderer's result type.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,266 @@
+//! Flattening for the shader: the kD-tree as words and planes, block records, where each
+//! brick lives in the brick storage buffers, and the per-transfer-function words (table,
+//! pruned subtrees, invisible macrocells).
+//!
+//! Bricks live in storage buffers, not a 3D texture atlas: the CPU renderer reads f32
+//! samples with its own nearest/trilinear arithmetic, and the GPU must reproduce those
+//! numbers to 1e-3 of the image maximum. A buffer read is exact, whereas hardware
+//! filtering works in reduced (often 8-bit) interpolation weights, R32Float is not
+//! filterable everywhere, and packing thousands of odd-sized bricks into a 3D atlas adds
+//! a bin-packing problem. Buffers also split naturally at the binding-size limit.
+
+use amray::brick::Bricks;
+use amray::optics::Optics;
+use amray::partition::{Node, Partition};
+
+use crate::{Error, Result};
+
+/// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
+pub(crate) const NODE_WORDS: usize = 4;
+/// Words per block record.
+pub(crate) const BLOCK_WORDS: usize = 16;
+/// Node kind of a leaf.
+const LEAF: u32 = 3;
+/// Brick storage bindings in the shader (`data0..data3`).
+pub(crate) const BRICK_BINDINGS: u32 = 4;
+/// Levels the per-frame uniform has room for.
+pub(crate) const MAX_LEVELS: usize = 32;
+
+/// Where one brick's samples are: binding and element offset.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Place {
+    pub chunk: u32,
+    pub offset: u64,
+}
+
+/// The static, camera- and transfer-function-independent part of the scene.
+pub(crate) struct Layout {
+    /// Nodes, then block records.
+    pub words: Vec<u32>,
+    /// Split plane per node (0 for leaves).
+    pub planes: Vec<f64>,
+    /// First word of the block records.
+    pub block_base: u32,
+    /// Nodes on the longest root-to-leaf path.
+    pub depth: usize,
+    /// Per brick.
+    pub places: Vec<Place>,
+    /// Elements used in each brick binding.
+    pub chunk_len: Vec<u64>,
+    /// Macrocells over all bricks.
+    pub macros: usize,
+}
+
+fn depth(part: &Partition) -> usize {
+    let nodes = part.nodes();
+    let mut deepest = 0;
+    let mut stack = vec![(part.root(), 1usize)];
+    while let Some((n, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        if let Node::Split { low, high, .. } = nodes[n as usize] {
+            stack.push((low, d + 1));
+            stack.push((high, d + 1));
+        }
+    }
+    deepest
+}
+
+fn u32_of(what: &'static str, v: u64) -> Result<u32> {
+    u32::try_from(v).map_err(|_| Error::Unsupported {
+        what,
+        have: v,
+        max: u32::MAX as u64,
+    })
+}
+
+impl Layout {
+    /// Lay out `part` and its `bricks` for an adapter whose storage bindings hold at most
+    /// `binding_bytes` bytes.
+    pub fn new(
+        part: &Partition,
+        bricks: &Bricks,
+        binding_bytes: u64,
+        adapter: &str,
+    ) -> Result<Layout> {
+        if part.level_dx().len() > MAX_LEVELS {
+            return Err(Error::Unsupported {
+                what: "number of levels",
+                have: part.level_dx().len() as u64,
+                max: MAX_LEVELS as u64,
+            });
+        }
+        // Offsets are u32 element indices in the shader.
+        let cap = (binding_bytes / 4).min(u32::MAX as u64);
+        let too_large = |what: String, need: u64| Error::TooLarge {
+            adapter: adapter.to_string(),
+            what,
+            need_bytes: need,
+            binding_bytes,
+            bindings: BRICK_BINDINGS,
+            available_bytes: cap * 4 * BRICK_BINDINGS as u64,
+        };
+        let mut places = Vec::with_capacity(bricks.all().len());
+        let mut chunk_len = vec![0u64];
+        for (i, b) in bricks.all().iter().enumerate() {
+            let len = b.values.len() as u64;
+            if len > cap {
+                return Err(too_large(format!("brick {i}"), len * 4));
+            }
+            if chunk_len.last().copied().unwrap_or(0) + len > cap {
+                chunk_len.push(0);
+            }
+            let chunk = chunk_len.len() - 1;
+            places.push(Place {
+                chunk: chunk as u32,
+                offset: chunk_len[chunk],
+            });
+            chunk_len[chunk] += len;
+        }
+        if chunk_len.len() > BRICK_BINDINGS as usize {
+            let total: u64 = bricks.all().iter().map(|b| b.values.len() as u64 * 4).sum();
+            return Err(too_large("the field's bricks".into(), total));
+        }
+
+        let nodes = part.nodes();
+        let block_base = u32_of("kD-tree words", nodes.len() as u64 * NODE_WORDS as u64)?;
+        let mut words =
+            Vec::with_capacity(nodes.len() * NODE_WORDS + part.blocks().len() * BLOCK_WORDS);
+        let mut planes = Vec::with_capacity(nodes.len());
+        for n in nodes {
+            match *n {
+                Node::Split {
+                    axis,
+                    plane,
+                    low,
+                    high,
+                    ..
+                } => {
+                    words.extend([axis as u32, low, high, 0]);
+                    planes.push(plane);
+                }
+                Node::Leaf { block } => {
+                    words.extend([LEAF, block, 0, 0]);
+                    planes.push(0.0);
+                }
+            }
+        }
+        let mut macros = 0usize;
+        for (blk, (b, p)) in part.blocks().iter().zip(&places).enumerate() {
+            let brick = bricks.get(blk);
+            let dims = brick.dims();
+            let mut lo = [0u32; 3];
+            for (a, l) in lo.iter_mut().enumerate() {
+                let v = brick.samples.lo[a];
+                *l = i32::try_from(v).map_err(|_| Error::Unsupported {
+                    what: "brick sample index",
+                    have: v.unsigned_abs(),
+                    max: i32::MAX as u64,
+                })? as u32;
+            }
+            let md = brick.macros.dims;
+            let mo = u32_of("macrocells", macros as u64)?;
+            macros += brick.macros.ranges.len();
+            let mut rec = [0u32; BLOCK_WORDS];
+            rec[0] = b.level;
+            rec[1] = p.chunk;
+            rec[2] = p.offset as u32;
+            rec[3] = dims[0] as u32;
+            rec[4] = dims[1] as u32;
+            rec[5] = dims[2] as u32;
+            rec[6..9].copy_from_slice(&lo);
+            rec[9] = md[0] as u32;
+            rec[10] = md[1] as u32;
+            rec[11] = md[2] as u32;
+            rec[12] = mo;
+            words.extend(rec);
+        }
+        Ok(Layout {
+            words,
+            planes,
+            block_base,
+            depth: depth(part),
+            places,
+            chunk_len,
+            macros,
+        })
+    }
+}
+
+/// The per-transfer-function words and where their parts start.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct TfWords {
+    pub words: Vec<u32>,
+    pub table_len: u32,
+    pub table_lo: f32,
+    pub table_inv_span: f32,
+    pub node_flag_base: u32,
+    pub macro_base: u32,
+    /// Per block: whether some ray may read it (not pruned as invisible).
+    pub needed: Vec<bool>,
+}
+
+/// Per node: true when every block below it is invisible under `optics` (as the CPU
+/// renderer's pruning).
+fn pruned_nodes(part: &Partition, leaf: impl Fn(u32) -> bool) -> Vec<bool> {
+    let nodes = part.nodes();
+    let mut all = vec![false; nodes.len()];
+    // Children before parents: a split is finished when it is popped the second time.
+    let mut stack = vec![(part.root(), false)];
+    while let Some((n, children_done)) = stack.pop() {
+        match nodes[n as usize] {
+            Node::Leaf { block } => all[n as usize] = leaf(block),
+            Node::Split { low, high, .. } if children_done => {
+                all[n as usize] = all[low as usize] && all[high as usize];
+            }
+            Node::Split { low, high, .. } => {
+                stack.push((n, true));
+                stack.push((low, false));
+                stack.push((high, false));
+            }
+        }
+    }
+    all
+}
+
+impl TfWords {
+    /// Compile `optics` over the bricks it samples (in its value space).
+    pub fn new(part: &Partition, bricks: &Bricks, optics: &Optics, layout: &Layout) -> TfWords {
+        let (entries, table_lo, table_inv_span): (&[[f32; 4]], f32, f32) = match optics {
+            Optics::Projection => (&[[0.0; 4]; 2], 0.0, 0.0),
+            Optics::Table(t) => {
+                let (lo, inv) = t.mapping();
+                (t.entries(), lo, inv)
+            }
+        };
+        let invisible_block: Vec<bool> = bricks
+            .all()
+            .iter()
+            .map(|b| optics.is_invisible(b.min, b.max))
+            .collect();
+        let pruned = pruned_nodes(part, |b| invisible_block[b as usize]);
+        let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
+        for e in entries {
+            words.extend(e.map(f32::to_bits));
+        }
+        let node_flag_base = words.len() as u32;
+        words.extend(pruned.iter().map(|&p| p as u32));
+        let macro_base = words.len() as u32;
+        for b in bricks.all() {
+            words.extend(
+                b.macros
+                    .ranges
+                    .iter()
+                    .map(|r| optics.is_invisible(r[0], r[1]) as u32),
+            );
+        }
+        TfWords {
+            words,
+            table_len: entries.len() as u32,
+            table_lo,
+            table_inv_span,
+            node_flag_base,
+            macro_base,
+            needed: invisible_block.iter().map(|&i| !i).collect(),
+        }
+    }
+}

@@ -1,0 +1,24 @@
+//! amray-gpu: the GPU renderer (DESIGN §7), a wgpu compute shader in WGSL that casts
+//! the same rays as amray's CPU renderer and produces the same images.
+//!
+//! - [`GpuRenderer`] mirrors [`amray::render::CpuRenderer`]: built once per field
+//!   (partition, bricks), then `render(camera, width, height, optics, options)` returns
+//!   an [`amray::Image`] and [`amray::render::RenderStats`].
+//! - Bricks live in storage buffers (see `layout` for why not a texture atlas), split
+//!   over up to four bindings when a field exceeds one binding; the kD-tree is flattened
+//!   into words and planes and traversed per pixel with a fixed stack.
+//! - Uploads are lazy: a brick is uploaded the first time a frame can read it, then kept
+//!   ([`GpuRenderer::uploads`] counts them).
+//! - [`adapter_info`] describes the adapter for `amray info --gpu`.
+//!
+//! Tests compare against the CPU renderer on whatever adapter exists (Mesa lavapipe in
+//! CI), and skip with a note when there is none unless `AMRAY_REQUIRE_GPU=1`.
+
+mod context;
+mod error;
+mod layout;
+mod renderer;
+
+pub use context::{AdapterReport, GpuContext, adapter_info};
+pub use error::{Error, Result};
+pub use renderer::{GpuRenderer, UploadStats};

@@ -1,0 +1,670 @@
+//! [`GpuRenderer`]: the CPU renderer's partition and bricks, mirrored on the GPU and
+//! rendered by one compute dispatch per frame (`shaders/raycast.wgsl`).
+//!
+//! Bricks are uploaded lazily (the paper's on-demand textures): a brick goes to the GPU
+//! the first time a frame can read it — every brick whose value range is visible under
+//! the transfer function, or every brick when empty-space skipping is off — and stays
+//! there. Camera and transfer-function changes re-render without re-uploading; only the
+//! small per-transfer-function words (table, pruned subtrees, invisible macrocells)
+//! are rewritten, and only when they change.
+
+use std::time::Instant;
+
+use amray::camera::Camera;
+use amray::optics::{Optics, TransferFunction, ValueSpace};
+use amray::render::{CpuRenderer, Interpolation, RenderOptions, RenderStats};
+use amray::{Centering, Hierarchy, Image};
+
+use crate::context::GpuContext;
+use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
+use crate::{Error, Result};
+
+/// Workgroup edge in pixels (the shader's `@workgroup_size(8, 8)`).
+const WG: u32 = 8;
+/// Reals in the per-frame uniform (`FrameReals` in the shader).
+const FRAME_REALS: usize = 160;
+
+/// The shader's `Params` uniform.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    width: u32,
+    height: u32,
+    perspective: u32,
+    nearest: u32,
+    optics: u32,
+    skip: u32,
+    root: u32,
+    block_base: u32,
+    table_lo: f32,
+    table_inv_span: f32,
+    stop_below: f32,
+    shift: f32,
+    macro_base: u32,
+    node_flag_base: u32,
+    table_len: u32,
+    _pad: u32,
+}
+
+/// What the renderer has moved to the GPU so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UploadStats {
+    /// Bricks uploaded (each brick once per value space it is sampled in).
+    pub bricks: u64,
+    /// Brick bytes uploaded.
+    pub bytes: u64,
+    /// Seconds spent uploading bricks, waiting for the copies to finish included.
+    pub seconds: f64,
+    /// Bytes of GPU buffers allocated by the renderer (bricks, tree, tables, images).
+    pub gpu_bytes: u64,
+}
+
+/// One value space's bricks on the GPU.
+struct BrickSet {
+    chunks: Vec<wgpu::Buffer>,
+    resident: Vec<bool>,
+}
+
+/// Per-size output buffers.
+struct Output {
+    width: u32,
+    height: u32,
+    pixels: wgpu::Buffer,
+    stats: wgpu::Buffer,
+    read_pixels: wgpu::Buffer,
+    read_stats: wgpu::Buffer,
+}
+
+/// Partition and bricks of one field on the GPU, ready to render from any view.
+pub struct GpuRenderer {
+    cpu: CpuRenderer,
+    ctx: GpuContext,
+    layout: Layout,
+    f64: bool,
+    pipeline: wgpu::ComputePipeline,
+    bind_layout: wgpu::BindGroupLayout,
+    frame: wgpu::Buffer,
+    params: wgpu::Buffer,
+    planes: wgpu::Buffer,
+    words: wgpu::Buffer,
+    /// A 4-byte buffer bound to brick bindings the dataset does not use.
+    dummy: wgpu::Buffer,
+    tf: Option<(TfWords, wgpu::Buffer)>,
+    /// Linear and log10 bricks.
+    sets: [Option<BrickSet>; 2],
+    output: Option<Output>,
+    uploads: UploadStats,
+}
+
+impl std::fmt::Debug for GpuRenderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GpuRenderer")
+            .field("adapter", &self.ctx.report.name)
+            .field("f64", &self.f64)
+            .field("uploads", &self.uploads)
+            .finish_non_exhaustive()
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// Reals as the shader's `real` type: f64 bytes or f32 bytes.
+fn real_bytes(values: &[f64], f64: bool) -> Vec<u8> {
+    if f64 {
+        bytemuck::cast_slice(values).to_vec()
+    } else {
+        let v: Vec<f32> = values.iter().map(|&x| x as f32).collect();
+        bytemuck::cast_slice(&v).to_vec()
+    }
+}
+
+/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick sets).
+const STORAGE_BINDINGS: u32 = 5 + BRICK_BINDINGS;
+
+impl GpuRenderer {
+    /// Build the partition and bricks of field `field` of `h` (as [`CpuRenderer::new`])
+    /// and prepare them on the best available adapter.
+    pub fn new(h: &Hierarchy, field: &str) -> Result<GpuRenderer> {
+        GpuRenderer::with_context(GpuContext::new()?, CpuRenderer::new(h, field)?)
+    }
+
+    /// Use an existing device and CPU-side renderer state.
+    pub fn with_context(ctx: GpuContext, cpu: CpuRenderer) -> Result<GpuRenderer> {
+        GpuRenderer::with_binding_limit(ctx, cpu, u64::MAX)
+    }
+
+    /// [`with_context`](Self::with_context), with brick bindings of at most
+    /// `max_binding_bytes` (below the adapter's limit): to leave memory to others, or to
+    /// exercise the split of a field over several bindings on a small dataset.
+    pub fn with_binding_limit(
+        ctx: GpuContext,
+        cpu: CpuRenderer,
+        max_binding_bytes: u64,
+    ) -> Result<GpuRenderer> {
+        let limits = ctx.device.limits();
+        let adapter = ctx.report.name.clone();
+        if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
+            return Err(Error::Limit {
+                adapter,
+                what: "max_storage_buffers_per_shader_stage",
+                have: limits.max_storage_buffers_per_shader_stage as u64,
+                need: STORAGE_BINDINGS as u64,
+            });
+        }
+        let binding_bytes = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+            .min(max_binding_bytes);
+        let layout = Layout::new(
+            cpu.partition(),
+            cpu.bricks(&Optics::Projection),
+            binding_bytes,
+            &adapter,
+        )?;
+        let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64);
+        let device = &ctx.device;
+
+        let source = include_str!("../shaders/raycast.wgsl")
+            .replace(
+                "alias real = f64;",
+                if f64 {
+                    "alias real = f64;"
+                } else {
+                    "alias real = f32;"
+                },
+            )
+            .replace(
+                "const STACK: u32 = 64u;",
+                &format!("const STACK: u32 = {}u;", layout.depth.max(1)),
+            );
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("amray raycast"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let mut entries = vec![uniform_entry(0), uniform_entry(1)];
+        entries.extend([
+            storage_entry(2, true),
+            storage_entry(3, true),
+            storage_entry(4, true),
+            storage_entry(5, false),
+            storage_entry(6, false),
+        ]);
+        entries.extend((0..BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
+        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("amray raycast"),
+            entries: &entries,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("amray raycast"),
+            bind_group_layouts: &[Some(&bind_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("amray raycast"),
+            layout: Some(&pipeline_layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+
+        let mut gpu_bytes = 0u64;
+        let mut buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            let size = size.max(16).next_multiple_of(16);
+            gpu_bytes += size;
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let real = if f64 { 8 } else { 4 };
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let frame = buffer("frame", (FRAME_REALS * real) as u64, uniform);
+        let params = buffer("params", std::mem::size_of::<Params>() as u64, uniform);
+        let planes = buffer("planes", (layout.planes.len() * real) as u64, storage);
+        let words = buffer("words", layout.words.len() as u64 * 4, storage);
+        let dummy = buffer("dummy", 16, storage);
+        ctx.queue
+            .write_buffer(&planes, 0, &real_bytes(&layout.planes, f64));
+        ctx.queue
+            .write_buffer(&words, 0, bytemuck::cast_slice(&layout.words));
+        Ok(GpuRenderer {
+            cpu,
+            ctx,
+            layout,
+            f64,
+            pipeline,
+            bind_layout,
+            frame,
+            params,
+            planes,
+            words,
+            dummy,
+            tf: None,
+            sets: [None, None],
+            output: None,
+            uploads: UploadStats {
+                gpu_bytes,
+                ..UploadStats::default()
+            },
+        })
+    }
+
+    /// The CPU-side state: partition, bricks, and a CPU renderer over the same data
+    /// (for comparisons and fallbacks).
+    pub fn cpu(&self) -> &CpuRenderer {
+        &self.cpu
+    }
+
+    /// The device and adapter.
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Storage bindings the field's bricks are split over (at most four).
+    pub fn binding_count(&self) -> usize {
+        self.layout.chunk_len.len()
+    }
+
+    /// True when ray setup and traversal run in f64 (the adapter has SHADER_F64).
+    pub fn uses_f64(&self) -> bool {
+        self.f64
+    }
+
+    /// What has been uploaded so far, and the GPU memory allocated.
+    pub fn uploads(&self) -> UploadStats {
+        self.uploads
+    }
+
+    /// Compile `tf` against this field's range and domain size (as the CPU renderer).
+    pub fn optics(&self, tf: &TransferFunction) -> Result<Optics> {
+        Ok(self.cpu.optics(tf)?)
+    }
+
+    fn gpu_err(during: &'static str) -> impl Fn(String) -> Error {
+        move |reason| Error::Gpu { during, reason }
+    }
+
+    /// Upload the bricks of `space` that `needed` marks and that are not resident yet.
+    fn make_resident(&mut self, space: ValueSpace, optics: &Optics, needed: &[bool]) -> Result<()> {
+        let slot = match space {
+            ValueSpace::Linear => 0,
+            ValueSpace::Log10 => 1,
+        };
+        let device = &self.ctx.device;
+        if self.sets[slot].is_none() {
+            let chunks = self
+                .layout
+                .chunk_len
+                .iter()
+                .enumerate()
+                .map(|(i, &len)| {
+                    let size = (len * 4).max(16).next_multiple_of(16);
+                    self.uploads.gpu_bytes += size;
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(&format!("bricks {space:?} {i}")),
+                        size,
+                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
+                })
+                .collect();
+            self.sets[slot] = Some(BrickSet {
+                chunks,
+                resident: vec![false; self.layout.places.len()],
+            });
+        }
+        let Some(set) = self.sets[slot].as_mut() else {
+            return Ok(());
+        };
+        let missing: Vec<usize> = (0..set.resident.len())
+            .filter(|&i| needed[i] && !set.resident[i])
+            .collect();
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let start = Instant::now();
+        let bricks = self.cpu.bricks(optics);
+        // Runs of consecutive bricks in one binding go up in one write.
+        let mut i = 0;
+        let mut staged: Vec<f32> = Vec::new();
+        while i < missing.len() {
+            let first = missing[i];
+            let chunk = self.layout.places[first].chunk;
+            let mut j = i;
+            staged.clear();
+            loop {
+                let b = missing[j];
+                staged.extend_from_slice(&bricks.get(b).values);
+                set.resident[b] = true;
+                self.uploads.bricks += 1;
+                let next = missing.get(j + 1).copied();
+                match next {
+                    Some(n) if n == b + 1 && self.layout.places[n].chunk == chunk => j += 1,
+                    _ => break,
+                }
+            }
+            let bytes: &[u8] = bytemuck::cast_slice(&staged);
+            self.ctx.queue.write_buffer(
+                &set.chunks[chunk as usize],
+                self.layout.places[first].offset * 4,
+                bytes,
+            );
+            self.uploads.bytes += bytes.len() as u64;
+            i = j + 1;
+        }
+        self.ctx.queue.submit([]);
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu {
+                during: "brick upload",
+                reason: e.to_string(),
+            })?;
+        self.uploads.seconds += start.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn ensure_output(&mut self, width: u32, height: u32) {
+        if let Some(o) = &self.output {
+            if o.width == width && o.height == height {
+                return;
+            }
+            self.uploads.gpu_bytes -=
+                o.pixels.size() + o.stats.size() + o.read_pixels.size() + o.read_stats.size();
+        }
+        let device = &self.ctx.device;
+        let px = (width as u64 * height as u64 * 24).next_multiple_of(16);
+        let groups =
+            (width.div_ceil(WG) as u64 * height.div_ceil(WG) as u64 * 8).next_multiple_of(16);
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let src = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+        let dst = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let o = Output {
+            width,
+            height,
+            pixels: mk("pixels", px, src),
+            stats: mk("workgroup stats", groups, src),
+            read_pixels: mk("read pixels", px, dst),
+            read_stats: mk("read stats", groups, dst),
+        };
+        self.uploads.gpu_bytes += 2 * (px + groups);
+        self.output = Some(o);
+    }
+
+    /// Render a `width` x `height` image of the field through `optics` (compiled by
+    /// [`optics`](Self::optics)), as [`CpuRenderer::render`] would.
+    pub fn render(
+        &mut self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        optics: &Optics,
+        opts: &RenderOptions,
+    ) -> Result<(Image, RenderStats)> {
+        let start = Instant::now();
+        let frame = camera.frame(width, height)?;
+        let limits = self.ctx.device.limits();
+        let max_groups = limits.max_compute_workgroups_per_dimension as u64;
+        let groups = [width.div_ceil(WG), height.div_ceil(WG)];
+        if groups.iter().any(|&g| g as u64 > max_groups) {
+            return Err(Error::Unsupported {
+                what: "image edge in pixels",
+                have: width.max(height) as u64,
+                max: max_groups * WG as u64,
+            });
+        }
+        let px_bytes = width as u64 * height as u64 * 24;
+        if px_bytes
+            > limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size)
+        {
+            return Err(Error::TooLarge {
+                adapter: self.ctx.report.name.clone(),
+                what: format!("a {width}x{height} image"),
+                need_bytes: px_bytes,
+                binding_bytes: limits.max_storage_buffer_binding_size,
+                bindings: 1,
+                available_bytes: limits.max_storage_buffer_binding_size,
+            });
+        }
+
+        // Per transfer function: rewrite only when it changed.
+        let space = optics.value_space();
+        let tfw = TfWords::new(
+            self.cpu.partition(),
+            self.cpu.bricks(optics),
+            optics,
+            &self.layout,
+        );
+        let stale = match &self.tf {
+            Some((old, _)) => old != &tfw,
+            None => true,
+        };
+        if stale {
+            let bytes: &[u8] = bytemuck::cast_slice(&tfw.words);
+            let reuse = matches!(&self.tf, Some((_, b)) if b.size() >= bytes.len() as u64);
+            if !reuse {
+                if let Some((_, b)) = &self.tf {
+                    self.uploads.gpu_bytes -= b.size();
+                }
+                let size = (bytes.len() as u64).max(16).next_multiple_of(16);
+                self.uploads.gpu_bytes += size;
+                let buf = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("transfer function"),
+                    size,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.tf = Some((tfw.clone(), buf));
+            }
+            if let Some((old, buf)) = &mut self.tf {
+                self.ctx.queue.write_buffer(buf, 0, bytes);
+                *old = tfw.clone();
+            }
+        }
+        let all = vec![true; self.layout.places.len()];
+        let needed = if opts.skip_empty { &tfw.needed } else { &all };
+        self.make_resident(space, optics, needed)?;
+        self.ensure_output(width, height);
+
+        // Per frame: camera reals and parameters.
+        let mut reals = vec![0.0f64; FRAME_REALS];
+        let (hw, hh) = frame.half_extent();
+        reals[0..3].copy_from_slice(&frame.position());
+        reals[4..7].copy_from_slice(&frame.right());
+        reals[8..11].copy_from_slice(&frame.up());
+        reals[12..15].copy_from_slice(&frame.forward());
+        reals[16] = hw;
+        reals[17] = hh;
+        reals[18] = width as f64;
+        reals[19] = height as f64;
+        let part = self.cpu.partition();
+        let (lo, hi) = part.domain_bounds();
+        reals[20..23].copy_from_slice(&lo);
+        reals[24..27].copy_from_slice(&hi);
+        for (l, dx) in part.level_dx().iter().enumerate() {
+            let at = 32 + 4 * l;
+            reals[at..at + 3].copy_from_slice(dx);
+            // Exactly the CPU's step expression.
+            reals[at + 3] = opts.step * dx[0].min(dx[1]).min(dx[2]);
+        }
+        let centred = self.cpu.bricks(optics).centering() == Centering::Cell;
+        let params = Params {
+            width,
+            height,
+            perspective: frame.is_perspective() as u32,
+            nearest: (opts.interpolation == Interpolation::Nearest && centred) as u32,
+            optics: matches!(optics, Optics::Table(_)) as u32,
+            skip: opts.skip_empty as u32,
+            root: part.root(),
+            block_base: self.layout.block_base,
+            table_lo: tfw.table_lo,
+            table_inv_span: tfw.table_inv_span,
+            stop_below: (1.0 - opts.termination) as f32,
+            shift: if centred { 0.5 } else { 0.0 },
+            macro_base: tfw.macro_base,
+            node_flag_base: tfw.node_flag_base,
+            table_len: tfw.table_len,
+            _pad: 0,
+        };
+        let q = &self.ctx.queue;
+        q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+
+        let (Some(out), Some((_, tf_buf)), Some(set)) = (
+            &self.output,
+            &self.tf,
+            self.sets[(space == ValueSpace::Log10) as usize].as_ref(),
+        ) else {
+            return Err(Error::Gpu {
+                during: "render",
+                reason: "buffers missing".into(),
+            });
+        };
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: self.frame.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: self.params.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: self.planes.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: self.words.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: tf_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: out.pixels.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: out.stats.as_entire_binding(),
+            },
+        ];
+        for i in 0..BRICK_BINDINGS {
+            let buf = set.chunks.get(i as usize).unwrap_or(&self.dummy);
+            entries.push(wgpu::BindGroupEntry {
+                binding: 7 + i,
+                resource: buf.as_entire_binding(),
+            });
+        }
+        let device = &self.ctx.device;
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("amray raycast"),
+            layout: &self.bind_layout,
+            entries: &entries,
+        });
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("amray frame"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("raycast"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(groups[0], groups[1], 1);
+        }
+        enc.copy_buffer_to_buffer(&out.pixels, 0, &out.read_pixels, 0, out.pixels.size());
+        enc.copy_buffer_to_buffer(&out.stats, 0, &out.read_stats, 0, out.stats.size());
+        q.submit([enc.finish()]);
+
+        let (tx, rx) = std::sync::mpsc::channel();
+        for b in [&out.read_pixels, &out.read_stats] {
+            let tx = tx.clone();
+            b.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+        }
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Self::gpu_err("render")(e.to_string()))?;
+        for _ in 0..2 {
+            rx.recv()
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
+        }
+        let n = width as usize * height as usize;
+        let (radiance, transmittance) = {
+            let view = out
+                .read_pixels
+                .get_mapped_range(..)
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
+            let px: &[f32] = bytemuck::cast_slice(&view);
+            let mut radiance = Vec::with_capacity(n);
+            let mut transmittance = Vec::with_capacity(n);
+            for p in px[..6 * n].chunks_exact(6) {
+                radiance.push([p[0], p[1], p[2]]);
+                transmittance.push([p[3], p[4], p[5]]);
+            }
+            (radiance, transmittance)
+        };
+        let mut stats = RenderStats::default();
+        {
+            let view = out
+                .read_stats
+                .get_mapped_range(..)
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
+            let s: &[u32] = bytemuck::cast_slice(&view);
+            let groups = groups[0] as usize * groups[1] as usize;
+            for g in s[..2 * groups].chunks_exact(2) {
+                stats.samples += g[0] as u64;
+                stats.skipped += g[1] as u64;
+            }
+        }
+        out.read_pixels.unmap();
+        out.read_stats.unmap();
+        stats.seconds = start.elapsed().as_secs_f64();
+        Ok((
+            Image::from_parts(width, height, radiance, transmittance),
+            stats,
+        ))
+    }
+}
