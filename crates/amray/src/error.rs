@@ -186,6 +186,21 @@ pub enum Error {
         /// The names that exist.
         available: Vec<String>,
     },
+    /// Reading one patch failed; `source` names the file and what is wrong with it.
+    /// Readers of formats that number their patches (Enzo grids) say which one here.
+    #[error("{origin}: level {level} patch {patch} ({name}): {source}")]
+    InPatch {
+        /// The dataset.
+        origin: String,
+        /// The level.
+        level: usize,
+        /// The patch index within the level.
+        patch: usize,
+        /// The format's own name for the patch ("Enzo grid 3").
+        name: String,
+        /// The error itself.
+        source: Box<Error>,
+    },
     /// A scene (camera, image size, render settings) cannot be rendered.
     #[error("invalid scene: {what}")]
     InvalidScene {

@@ -2,6 +2,7 @@
 //! the atomic-write helper that every output goes through.
 
 mod atomic;
+pub mod enzo;
 pub mod plotfile;
 
 use std::path::Path;
@@ -16,6 +17,8 @@ use crate::{Error, Hierarchy, Result};
 pub enum Format {
     /// An AMReX/BoxLib plotfile directory (`Header`, `Level_N/Cell_H`, FAB files).
     Plotfile,
+    /// An Enzo output: parameter file, `.hierarchy`, packed HDF5 `.cpuNNNN` files.
+    Enzo,
 }
 
 impl Format {
@@ -23,14 +26,30 @@ impl Format {
     pub fn name(self) -> &'static str {
         match self {
             Format::Plotfile => "AMReX plotfile",
+            Format::Enzo => "Enzo (packed HDF5)",
         }
     }
+}
+
+/// A dataset as opened: its hierarchy, the format it was found in, and notes for the
+/// user (fields the reader derived, and how).
+#[derive(Clone, Debug)]
+pub struct Dataset {
+    /// The hierarchy, with lazily read fields.
+    pub hierarchy: Hierarchy,
+    /// The format detected.
+    pub format: Format,
+    /// One line each: what the reader computed rather than read.
+    pub notes: Vec<String>,
 }
 
 /// Which format the dataset at `path` is in, judged from what the path holds.
 pub fn detect(path: &Path) -> Result<Format> {
     if path.is_dir() && path.join("Header").is_file() {
         return Ok(Format::Plotfile);
+    }
+    if enzo::parameter_file_for(path).is_some() {
+        return Ok(Format::Enzo);
     }
     if !path.exists() {
         return Err(Error::io(
@@ -40,13 +59,30 @@ pub fn detect(path: &Path) -> Result<Format> {
     }
     Err(Error::format(
         path,
-        "not a dataset amray can read: expected an AMReX plotfile directory with a Header file",
+        "not a dataset amray can read: expected an AMReX plotfile directory with a Header \
+         file, or an Enzo parameter file with its .hierarchy beside it (or their directory)",
     ))
 }
 
 /// Open the dataset at `path` in whatever format it is.
 pub fn open(path: &Path) -> Result<Hierarchy> {
-    match detect(path)? {
-        Format::Plotfile => plotfile::read(path),
-    }
+    Ok(open_dataset(path)?.hierarchy)
+}
+
+/// Open the dataset at `path` in whatever format it is, and say which and what was derived.
+pub fn open_dataset(path: &Path) -> Result<Dataset> {
+    let format = detect(path)?;
+    let (hierarchy, notes) = match format {
+        Format::Plotfile => (plotfile::read(path)?, Vec::new()),
+        Format::Enzo => {
+            let out = enzo::read_with(path, &enzo::EnzoOptions::default())?;
+            let notes = out.derived.iter().map(|d| d.how.clone()).collect();
+            (out.hierarchy, notes)
+        }
+    };
+    Ok(Dataset {
+        hierarchy,
+        format,
+        notes,
+    })
 }

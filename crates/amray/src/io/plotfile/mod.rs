@@ -34,6 +34,11 @@ mod source;
 mod writer;
 
 pub use reader::read;
+// Shared with the other readers: bounded text reading, parse failures, raw-real decoding
+// and ghost-cell cutting are the same whatever the format.
+pub(in crate::io) use real_format::RealFormat;
+pub(in crate::io) use scan::{Fail, quote, read_text};
+pub(in crate::io) use source::cut;
 pub use writer::{Precision, write};
 
 /// Entry points for fuzzing the text parsers. Not part of the API.

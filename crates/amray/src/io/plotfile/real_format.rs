@@ -16,7 +16,7 @@ const MAX_LIST: usize = 16;
 
 /// Bytes per real and their order, as read from (or written to) a FAB header.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) struct RealFormat {
+pub(in crate::io) struct RealFormat {
     /// 4 (binary32) or 8 (binary64).
     pub bytes: usize,
     /// Most significant byte first (AMReX's order `1 2 3 4`).
@@ -36,7 +36,7 @@ impl RealFormat {
     };
 
     /// Parse a descriptor `((n, (format...)),(n, (order...)))`.
-    pub fn parse(s: &mut Scanner) -> Scan<RealFormat> {
+    pub(super) fn parse(s: &mut Scanner) -> Scan<RealFormat> {
         const WHAT: &str = "the real descriptor";
         s.expect(b'(', WHAT)?;
         let (fmt_count, fmt) = list(s, "the real format list")?;

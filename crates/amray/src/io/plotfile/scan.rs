@@ -25,7 +25,7 @@ const MAX_CORNER: i64 = i32::MAX as i64;
 
 /// A parse failure before it is tied to a file: the 1-based line and what was wrong.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(super) struct Fail {
+pub(in crate::io) struct Fail {
     /// 1-based line number.
     pub line: usize,
     /// What was expected and what was found.
@@ -47,7 +47,7 @@ impl Fail {
 pub(super) type Scan<T> = std::result::Result<T, Fail>;
 
 /// Read the text header at `path` (at most [`MAX_TEXT_BYTES`], UTF-8).
-pub(super) fn read_text(path: &Path) -> Result<String> {
+pub(in crate::io) fn read_text(path: &Path) -> Result<String> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut bytes = Vec::new();
     file.take(MAX_TEXT_BYTES + 1)
@@ -63,14 +63,14 @@ pub(super) fn read_text(path: &Path) -> Result<String> {
         let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
         Fail {
             line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
-            what: "not UTF-8 text: a plotfile header is plain ASCII".into(),
+            what: "not UTF-8 text: a header of a plotfile or Enzo output is plain ASCII".into(),
         }
         .at(path)
     })
 }
 
 /// Shorten text quoted in an error message so that a binary blob stays readable.
-pub(super) fn quote(s: &str) -> String {
+pub(in crate::io) fn quote(s: &str) -> String {
     let short: String = s.chars().take(40).collect();
     if short.len() < s.len() {
         format!("{short:?}...")

@@ -126,7 +126,7 @@ impl FabLoc {
 }
 
 /// The bytes of the cells of `inner` out of values stored for `outer` (x fastest).
-fn cut(raw: &[u8], outer: &IBox, inner: &IBox, bytes: usize) -> Vec<u8> {
+pub(in crate::io) fn cut(raw: &[u8], outer: &IBox, inner: &IBox, bytes: usize) -> Vec<u8> {
     let [nx, ny, _] = outer.size().map(|v| v as usize);
     let [ix, _, _] = inner.size().map(|v| v as usize);
     let row = ix * bytes;
