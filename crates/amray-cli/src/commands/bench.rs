@@ -38,6 +38,8 @@ pub struct BenchArgs {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
     Cpu,
+    /// The GPU renderer, measured next to the CPU in the same run.
+    Gpu,
 }
 
 #[derive(Serialize)]
@@ -88,6 +90,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         Some(name) => vec![Preset::from_name(name)?],
         None => Preset::ALL.to_vec(),
     };
+    if args.backend == Backend::Gpu {
+        return super::gpu::bench(&presets, args.frames, (args.width, args.height), args.json);
+    }
     let opts = RenderOptions::default();
     let mut results = Vec::new();
     for preset in presets {

@@ -11,6 +11,8 @@ use crate::dataset::{self, DatasetArgs, SynthArgs};
 
 /// Arguments of `amray info`.
 #[derive(Args, Debug)]
+// A dataset is required unless `--gpu` asks about the adapter instead.
+#[command(mut_group("DatasetArgs", |g| g.required(false)))]
 pub struct InfoArgs {
     #[command(flatten)]
     data: DatasetArgs,
@@ -19,6 +21,9 @@ pub struct InfoArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    /// Describe the GPU adapter (name, backend, driver, limits) instead of a dataset.
+    #[arg(long, exclusive = true)]
+    gpu: bool,
 }
 
 #[derive(Serialize)]
@@ -56,7 +61,13 @@ struct FieldInfo {
 
 /// Run `amray info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
+    if args.gpu {
+        return super::gpu::info();
+    }
     let start = std::time::Instant::now();
+    if args.data.path.is_none() && args.data.synth.is_none() {
+        anyhow::bail!("give a dataset path or --synth PRESET (or --gpu for the adapter)");
+    }
     let h = dataset::open(&args.data, &args.synth)?;
     let info = collect(&h, start)?;
     if args.json {

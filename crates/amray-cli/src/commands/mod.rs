@@ -3,5 +3,6 @@
 pub mod bench;
 pub mod convert;
 pub mod demo;
+pub mod gpu;
 pub mod info;
 pub mod render;

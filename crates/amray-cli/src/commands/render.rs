@@ -10,9 +10,10 @@ use clap::{Args, ValueEnum};
 use amray::camera::{Axis, Camera, Lens};
 use amray::image::{ImageFormat, ToneMap, write_image};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
-use amray::render::{CpuRenderer, Interpolation, RenderOptions};
+use amray::render::{Interpolation, RenderOptions};
 use amray::scene::{DataSource, ImageSize, Scene};
 
+use super::gpu::{AnyRenderer, Backend};
 use crate::dataset;
 use crate::progress;
 
@@ -95,6 +96,9 @@ pub struct RenderArgs {
     /// Background colour `R,G,B` (linear, 0..1) composited through the transmittance.
     #[arg(long, value_parser = parse_triple)]
     pub background: Option<[f64; 3]>,
+    /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
 }
 
 /// Transfer function kinds on the command line.
@@ -164,8 +168,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     let mut scene = build_scene(args, base, data, &h)?;
-    let renderer = CpuRenderer::new(&h, &scene.field)?;
-    let optics = renderer.optics(&scene.transfer_function)?;
+    let mut renderer = AnyRenderer::new(args.backend, &h, &scene.field)?;
+    let optics = renderer.cpu().optics(&scene.transfer_function)?;
     let frame = scene.camera.frame(scene.image.width, scene.image.height)?;
     if let Some(up) = frame.up_replaced {
         println!("note: the up vector is parallel to the view direction; using {up:?} instead");
@@ -200,8 +204,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         tf_name(&scene.transfer_function),
         scene.field,
         stats.seconds,
-        renderer.partition_seconds,
-        renderer.brick_seconds,
+        renderer.cpu().partition_seconds,
+        renderer.cpu().brick_seconds,
         stats.samples as f64 / stats.seconds / 1e6,
         stats.skipped
     );
