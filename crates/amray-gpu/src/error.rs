@@ -61,6 +61,12 @@ pub enum Error {
         /// The largest supported value.
         max: u64,
     },
+    /// Optics the shader does not evaluate yet.
+    #[error("the GPU renderer does not support these optics yet: {what}")]
+    UnsupportedOptics {
+        /// The optics, abbreviated.
+        what: String,
+    },
     /// A GPU operation failed (validation, out of memory, lost device, mapping).
     #[error("GPU error during {during}: {reason}")]
     Gpu {

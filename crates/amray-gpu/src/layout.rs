@@ -224,12 +224,26 @@ fn pruned_nodes(part: &Partition, leaf: impl Fn(u32) -> bool) -> Vec<bool> {
 
 impl TfWords {
     /// Compile `optics` over the bricks it samples (in its value space).
-    pub fn new(part: &Partition, bricks: &Bricks, optics: &Optics, layout: &Layout) -> TfWords {
+    pub fn new(
+        part: &Partition,
+        bricks: &Bricks,
+        optics: &Optics,
+        layout: &Layout,
+    ) -> Result<TfWords> {
+        // The wildcard is unreachable today; it keeps this crate building when a new
+        // kind of optics (the physical model, in progress) is added to the library, and
+        // makes such optics a clear error here until the shader learns them.
+        #[allow(unreachable_patterns)]
         let (entries, table_lo, table_inv_span): (&[[f32; 4]], f32, f32) = match optics {
             Optics::Projection => (&[[0.0; 4]; 2], 0.0, 0.0),
             Optics::Table(t) => {
                 let (lo, inv) = t.mapping();
                 (t.entries(), lo, inv)
+            }
+            _ => {
+                return Err(Error::UnsupportedOptics {
+                    what: format!("{optics:?}").chars().take(60).collect(),
+                });
             }
         };
         let invisible_block: Vec<bool> = bricks
@@ -253,7 +267,7 @@ impl TfWords {
                     .map(|r| optics.is_invisible(r[0], r[1]) as u32),
             );
         }
-        TfWords {
+        Ok(TfWords {
             words,
             table_len: entries.len() as u32,
             table_lo,
@@ -261,6 +275,6 @@ impl TfWords {
             node_flag_base,
             macro_base,
             needed: invisible_block.iter().map(|&i| !i).collect(),
-        }
+        })
     }
 }

@@ -21,4 +21,4 @@ mod renderer;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
-pub use renderer::{GpuRenderer, UploadStats};
+pub use renderer::{GpuOptions, GpuRenderer, UploadStats};

@@ -46,6 +46,17 @@ struct Params {
     _pad: u32,
 }
 
+/// Choices made when the renderer is created.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GpuOptions {
+    /// Brick bindings of at most this many bytes (below the adapter's limit): to leave
+    /// memory to others, or to exercise the split of a field over several bindings.
+    pub max_binding_bytes: Option<u64>,
+    /// Set up rays and traverse in f32 even where the adapter has f64, as on adapters
+    /// without it (to measure that path).
+    pub f32_setup: bool,
+}
+
 /// What the renderer has moved to the GPU so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UploadStats {
@@ -154,16 +165,14 @@ impl GpuRenderer {
 
     /// Use an existing device and CPU-side renderer state.
     pub fn with_context(ctx: GpuContext, cpu: CpuRenderer) -> Result<GpuRenderer> {
-        GpuRenderer::with_binding_limit(ctx, cpu, u64::MAX)
+        GpuRenderer::with_options(ctx, cpu, GpuOptions::default())
     }
 
-    /// [`with_context`](Self::with_context), with brick bindings of at most
-    /// `max_binding_bytes` (below the adapter's limit): to leave memory to others, or to
-    /// exercise the split of a field over several bindings on a small dataset.
-    pub fn with_binding_limit(
+    /// [`with_context`](Self::with_context) with explicit [`GpuOptions`].
+    pub fn with_options(
         ctx: GpuContext,
         cpu: CpuRenderer,
-        max_binding_bytes: u64,
+        options: GpuOptions,
     ) -> Result<GpuRenderer> {
         let limits = ctx.device.limits();
         let adapter = ctx.report.name.clone();
@@ -178,14 +187,14 @@ impl GpuRenderer {
         let binding_bytes = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size)
-            .min(max_binding_bytes);
+            .min(options.max_binding_bytes.unwrap_or(u64::MAX));
         let layout = Layout::new(
             cpu.partition(),
             cpu.bricks(&Optics::Projection),
             binding_bytes,
             &adapter,
         )?;
-        let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64);
+        let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64) && !options.f32_setup;
         let device = &ctx.device;
 
         let source = include_str!("../shaders/raycast.wgsl")
@@ -471,7 +480,7 @@ impl GpuRenderer {
             self.cpu.bricks(optics),
             optics,
             &self.layout,
-        );
+        )?;
         let stale = match &self.tf {
             Some((old, _)) => old != &tfw,
             None => true,

@@ -13,7 +13,7 @@ use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Centering, Hierarchy, Image};
-use amray_gpu::{Error, GpuContext, GpuRenderer};
+use amray_gpu::{Error, GpuContext, GpuOptions, GpuRenderer};
 
 const SIZE: u32 = 96;
 const TOLERANCE: f32 = 1e-3;
@@ -236,7 +236,7 @@ fn bricks_split_over_bindings_render_the_same() {
         .sum();
     // Three bindings' worth: the field must be split, and render exactly as one.
     let limit = total / 3 + total / 20;
-    let mut split = GpuRenderer::with_binding_limit(ctx, cpu, limit).unwrap();
+    let mut split = GpuRenderer::with_options(ctx, cpu, binding_limit(limit)).unwrap();
     assert!(split.binding_count() >= 3, "{}", split.binding_count());
     let optics = split.optics(&TransferFunction::Projection).unwrap();
     let cam = Camera::overview(h.geometry(), 40.0);
@@ -250,13 +250,65 @@ fn bricks_split_over_bindings_render_the_same() {
     // the sizes.
     let Some(ctx) = context() else { return };
     let cpu = CpuRenderer::new(&h, "density").unwrap();
-    match GpuRenderer::with_binding_limit(ctx, cpu, total / 10) {
+    match GpuRenderer::with_options(ctx, cpu, binding_limit(total / 10)) {
         Err(e @ Error::TooLarge { .. }) => {
             let msg = e.to_string();
             eprintln!("{msg}");
             assert!(msg.contains(&(total / 10).to_string()), "{msg}");
         }
         other => panic!("expected TooLarge, got {other:?}"),
+    }
+}
+
+fn binding_limit(bytes: u64) -> GpuOptions {
+    GpuOptions {
+        max_binding_bytes: Some(bytes),
+        ..GpuOptions::default()
+    }
+}
+
+/// Adapters without SHADER_F64 set up rays and traverse in f32. Brick coordinates then
+/// carry errors of about 1e-7 of the domain, so a sample near a cell face may take the
+/// neighbouring cell: harmless for trilinear reconstruction (continuous), held to the
+/// same 1e-3 here, but visible under nearest sampling with a steep transfer function
+/// (measured up to ~1.5e-2 of the maximum on data1 with the log colormap), which is only
+/// reported. This runs the f32 path on any adapter.
+#[test]
+fn f32_ray_setup_stays_close() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let Some(ctx) = context() else { return };
+    let cpu = CpuRenderer::new(&h, "density").unwrap();
+    let options = GpuOptions {
+        f32_setup: true,
+        ..GpuOptions::default()
+    };
+    let mut gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
+    assert!(!gpu.uses_f64());
+    for (tf_name, tf) in tfs() {
+        let optics = gpu.optics(&tf).unwrap();
+        for interpolation in [Interpolation::Nearest, Interpolation::Trilinear] {
+            for (cam_name, cam, height) in cameras(&h) {
+                let opts = RenderOptions {
+                    interpolation,
+                    ..RenderOptions::default()
+                };
+                let (g, _) = gpu.render(&cam, SIZE, height, &optics, &opts).unwrap();
+                let (c, _) = gpu
+                    .cpu()
+                    .render(&cam, SIZE, height, &optics, &opts)
+                    .unwrap();
+                let (rad, tr) = errors(&g, &c);
+                eprintln!(
+                    "f32 setup {tf_name} {interpolation:?} {cam_name}: radiance {rad:.2e}, transmittance {tr:.2e}"
+                );
+                if interpolation == Interpolation::Trilinear {
+                    assert!(
+                        rad <= TOLERANCE && tr <= TOLERANCE,
+                        "{tf_name} {cam_name}: {rad} {tr}"
+                    );
+                }
+            }
+        }
     }
 }
 
