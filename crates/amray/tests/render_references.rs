@@ -7,10 +7,11 @@ use std::sync::Arc;
 
 use amray::brick::Bricks;
 use amray::camera::{Axis, Camera, Lens};
-use amray::optics::{ColormapTf, Opacity, Optics, TransferFunction};
+use amray::optics::{ColormapTf, Opacity, Optics, Scale, TransferFunction};
 use amray::partition::{Partition, clip_ray_to_box};
 use amray::render::cpu::{self, Volume};
 use amray::render::{Interpolation, RenderOptions};
+use amray::synth::{Preset, SynthOptions};
 use amray::testing::{AnalyticFn, SplitMix, analytic_hierarchy, random_desc};
 use amray::{Centering, Hierarchy};
 
@@ -38,6 +39,7 @@ impl Setup {
         let stats = h.field_stats(0).unwrap();
         let len = h.geometry().extent().into_iter().fold(0.0, f64::max);
         let optics = Optics::compile(tf, [stats.min, stats.max], len).unwrap();
+        let bricks = bricks.mapped(optics.value_space());
         Setup {
             part,
             bricks,
@@ -359,18 +361,55 @@ fn empty_space_skipping_does_not_change_the_image() {
         opacity_scale: 5.0,
         ..ColormapTf::default()
     });
-    let mut skipped = 0;
-    for seed in 0..6u64 {
-        let f: AnalyticFn = Arc::new(|x, _| x[0] + 0.3 * x[1]);
-        let h = hierarchy(seed, Centering::Cell, f);
-        let s = Setup::new(&h, &tf, Interpolation::Trilinear);
+    // For the synthetic density: log-mapped, the thin half of the decades invisible.
+    let log_tf = TransferFunction::Colormap(ColormapTf {
+        scale: Scale::Log,
+        opacity: Opacity::Linear {
+            points: vec![[0.0, 0.0], [0.45, 0.0], [0.46, 1.0]],
+        },
+        opacity_scale: 5.0,
+        ..ColormapTf::default()
+    });
+    let (mut skipped, mut taken, mut taken_without) = (0, 0, 0);
+    // Random small hierarchies (whole blocks invisible), and the synthetic data1 preset
+    // at both centerings, whose 32^3 root holds invisible runs inside visible blocks.
+    let mut cases: Vec<(String, Hierarchy, &TransferFunction)> = (0..6u64)
+        .map(|seed| {
+            let f: AnalyticFn = Arc::new(|x, _| x[0] + 0.3 * x[1]);
+            (
+                format!("seed {seed}"),
+                hierarchy(seed, Centering::Cell, f),
+                &tf,
+            )
+        })
+        .collect();
+    for centering in [Centering::Cell, Centering::Vertex] {
+        let synth = SynthOptions {
+            centering,
+            max_levels: Some(2),
+            ..SynthOptions::default()
+        };
+        let h = Preset::Data1.generate(&synth).unwrap();
+        cases.push((format!("data1 {centering:?}"), h, &log_tf));
+    }
+    for (name, h, tf) in &cases {
+        let s = Setup::new(h, tf, Interpolation::Trilinear);
         let frame = Camera::overview(h.geometry(), 40.0).frame(20, 20).unwrap();
         let mut o = opts(Interpolation::Trilinear, 0.5);
         let (with, stats) = cpu::render(&s.volume(), &frame, &o);
         o.skip_empty = false;
-        let (without, _) = cpu::render(&s.volume(), &frame, &o);
-        assert_eq!(with, without, "seed {seed}");
+        let (without, stats_without) = cpu::render(&s.volume(), &frame, &o);
+        assert_eq!(with, without, "{name}");
         skipped += stats.skipped;
+        taken += stats.samples;
+        taken_without += stats_without.samples;
     }
-    assert!(skipped > 0, "some blocks are invisible and skipped");
+    assert!(
+        skipped > 0,
+        "some runs inside blocks are invisible and skipped"
+    );
+    assert!(
+        taken < taken_without,
+        "skipping takes fewer samples: {taken} vs {taken_without}"
+    );
 }

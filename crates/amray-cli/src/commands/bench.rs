@@ -67,15 +67,16 @@ struct PresetResult {
     samples_per_frame: u64,
 }
 
-/// The benchmark's transfer function: log density through inferno, with an opacity
-/// that is zero in the thin gas and partial elsewhere.
+/// The benchmark's transfer function: log density through inferno, with a partial
+/// opacity everywhere (thin gas faint, dense gas opaque), so that every ray samples the
+/// whole domain unless it is absorbed: this measures the sampling loop, not skipping.
 pub fn bench_tf() -> TransferFunction {
     TransferFunction::Colormap(ColormapTf {
         colormap: "inferno".into(),
         scale: Scale::Log,
         range: None,
         opacity: Opacity::Linear {
-            points: vec![[0.0, 0.0], [0.35, 0.0], [0.6, 0.3], [1.0, 1.0]],
+            points: vec![[0.0, 0.02], [0.5, 0.1], [1.0, 1.0]],
         },
         opacity_scale: 4.0,
     })

@@ -20,7 +20,8 @@ use crate::progress;
 /// Arguments of `amray render`.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A dataset on disk (an AMReX plotfile directory).
+    /// A dataset on disk: an AMReX plotfile directory, or an Enzo parameter file (or
+    /// its DDxxxx directory).
     pub path: Option<PathBuf>,
     /// A built-in synthetic dataset: data1, data2 or data3.
     #[arg(long, value_name = "PRESET", conflicts_with = "path")]
@@ -159,7 +160,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     let data = data_source(args, base.as_ref())?;
     let start = std::time::Instant::now();
-    let h = dataset::open_source(&data)?;
+    let (h, found) = dataset::open_source_described(&data)?;
     println!(
         "{}: {} levels, {} patches ({:.2} s)",
         h.origin(),
@@ -167,6 +168,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         h.num_patches(),
         start.elapsed().as_secs_f64()
     );
+    found.print();
     let mut scene = build_scene(args, base, data, &h)?;
     let mut renderer = AnyRenderer::new(args.backend, &h, &scene.field)?;
     let optics = renderer.cpu().optics(&scene.transfer_function)?;
@@ -197,7 +199,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     write_image(&args.output, &image, &scene.tone_map)
         .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
-        "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {:.1} Msamples/s, {} blocks skipped",
+        "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {:.1} Msamples/s, {} samples skipped",
         args.output.display(),
         scene.image.width,
         scene.image.height,

@@ -41,7 +41,9 @@ pub(super) fn build(h: &Hierarchy) -> Partition {
     let domain = h.geometry().domain;
     let (patches, refined) = b.pieces(0, &domain);
     let root = b.region(0, domain, patches, refined);
+    let depth = super::tree_depth(&b.nodes, root);
     Partition {
+        depth,
         nodes: b.nodes,
         blocks: b.blocks,
         root,

@@ -50,6 +50,8 @@ pub struct Partition {
     prob_lo: [f64; 3],
     prob_hi: [f64; 3],
     dx: Vec<[f64; 3]>,
+    /// Nodes on the longest root-to-leaf path, so traversal can size its stack once.
+    depth: usize,
 }
 
 impl Partition {
@@ -91,4 +93,45 @@ impl Partition {
     pub fn level_dx(&self) -> &[[f64; 3]] {
         &self.dx
     }
+
+    /// Nodes on the longest path from the root to a leaf.
+    pub fn depth(&self) -> usize {
+        self.depth
+    }
+
+    /// Per node: true when `leaf(block)` holds for every block below it. Renderers use
+    /// this to skip whole invisible subtrees in one test.
+    pub fn subtree_all(&self, leaf: impl Fn(u32) -> bool) -> Vec<bool> {
+        let mut all = vec![false; self.nodes.len()];
+        // Children before parents: a node is finished when it is popped the second time.
+        let mut stack = vec![(self.root, false)];
+        while let Some((n, children_done)) = stack.pop() {
+            match self.nodes[n as usize] {
+                Node::Leaf { block } => all[n as usize] = leaf(block),
+                Node::Split { low, high, .. } if children_done => {
+                    all[n as usize] = all[low as usize] && all[high as usize];
+                }
+                Node::Split { low, high, .. } => {
+                    stack.push((n, true));
+                    stack.push((low, false));
+                    stack.push((high, false));
+                }
+            }
+        }
+        all
+    }
+}
+
+/// Nodes on the longest root-to-leaf path of the tree at `root`.
+fn tree_depth(nodes: &[Node], root: u32) -> usize {
+    let mut deepest = 0;
+    let mut stack = vec![(root, 1usize)];
+    while let Some((n, d)) = stack.pop() {
+        deepest = deepest.max(d);
+        if let Node::Split { low, high, .. } = nodes[n as usize] {
+            stack.push((low, d + 1));
+            stack.push((high, d + 1));
+        }
+    }
+    deepest
 }

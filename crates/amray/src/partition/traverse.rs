@@ -44,6 +44,21 @@ impl Partition {
         d: [f64; 3],
         t_min: f64,
         t_max: f64,
+        visit: impl FnMut(u32, f64, f64) -> bool,
+    ) {
+        self.traverse_pruned(o, d, t_min, t_max, &[], visit);
+    }
+
+    /// [`traverse`](Self::traverse), but skipping every node `n` with `pruned[n]` (an
+    /// empty slice prunes nothing), e.g. subtrees a transfer function makes invisible
+    /// (see [`Partition::subtree_all`]).
+    pub fn traverse_pruned(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        t_min: f64,
+        t_max: f64,
+        pruned: &[bool],
         mut visit: impl FnMut(u32, f64, f64) -> bool,
     ) {
         let Some((a, b)) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi) else {
@@ -53,26 +68,28 @@ impl Partition {
         if ta >= tb {
             return;
         }
-        let mut stack: Vec<(u32, f64, f64)> = Vec::with_capacity(64);
+        // A far child is pushed at most once per level of the tree: `depth` entries
+        // suffice, and typical trees fit the array without touching the heap.
+        let mut inline = [(0u32, 0.0f64, 0.0f64); 48];
+        let mut heap = Vec::new();
+        let stack: &mut [(u32, f64, f64)] = if self.depth <= inline.len() {
+            &mut inline
+        } else {
+            heap.resize(self.depth, (0, 0.0, 0.0));
+            &mut heap
+        };
+        let mut top = 0;
         let mut node = self.root;
         loop {
+            let skip = pruned.get(node as usize).copied().unwrap_or(false);
             match self.nodes[node as usize] {
-                Node::Leaf { block } => {
-                    if ta < tb && !visit(block, ta, tb) {
-                        return;
-                    }
-                    match stack.pop() {
-                        Some((n, a, b)) => (node, ta, tb) = (n, a, b),
-                        None => return,
-                    }
-                }
                 Node::Split {
                     axis,
                     plane,
                     low,
                     high,
                     ..
-                } => {
+                } if !skip => {
                     let (oa, da) = (o[axis as usize], d[axis as usize]);
                     let low_is_near = oa < plane || (oa == plane && da < 0.0);
                     let (near, far) = if low_is_near {
@@ -90,12 +107,21 @@ impl Partition {
                     } else if ts <= ta {
                         node = far;
                     } else {
-                        stack.push((far, ts, tb));
+                        stack[top] = (far, ts, tb);
+                        top += 1;
                         node = near;
                         tb = ts;
                     }
+                    continue;
                 }
+                Node::Leaf { block } if !skip && ta < tb && !visit(block, ta, tb) => return,
+                _ => {}
             }
+            if top == 0 {
+                return;
+            }
+            top -= 1;
+            (node, ta, tb) = stack[top];
         }
     }
 

@@ -28,6 +28,8 @@ pub struct Volume<'a> {
     pub optics: &'a Optics,
     /// Per brick, per macrocell: true when every value it holds is invisible.
     invisible: Vec<Vec<bool>>,
+    /// Per kD-tree node: true when every block below it is invisible.
+    pruned: Vec<bool>,
 }
 
 impl<'a> Volume<'a> {
@@ -44,11 +46,16 @@ impl<'a> Volume<'a> {
                     .collect()
             })
             .collect();
+        let pruned = partition.subtree_all(|b| {
+            let brick = bricks.get(b as usize);
+            optics.is_invisible(brick.min, brick.max)
+        });
         Volume {
             partition,
             bricks,
             optics,
             invisible,
+            pruned,
         }
     }
 }
@@ -164,18 +171,16 @@ pub fn integrate_ray(
 ) -> RayState {
     let part = volume.partition;
     let mut ray = RayState::default();
-    part.traverse(o, d, t_min, t_max, |b, t0, t1| {
-        let brick = volume.bricks.get(b as usize);
-        if opts.skip_empty && volume.optics.is_invisible(brick.min, brick.max) {
-            counters.1 += 1;
-            return true;
-        }
+    let pruned: &[bool] = if opts.skip_empty { &volume.pruned } else { &[] };
+    part.traverse_pruned(o, d, t_min, t_max, pruned, |b, t0, t1| {
         let visit = Visit {
             block: b as usize,
             t0,
             t1,
         };
-        counters.0 += march(volume, opts, &visit, o, d, &mut ray);
+        let (taken, skipped) = march(volume, opts, &visit, o, d, &mut ray);
+        counters.0 += taken;
+        counters.1 += skipped;
         ray.max_transmittance() >= (1.0 - opts.termination) as f32
     });
     ray
@@ -188,7 +193,8 @@ struct Visit {
     t1: f64,
 }
 
-/// March through one block with the level's step; returns the samples taken.
+/// March through one block with the level's step; returns the samples taken and the
+/// sample positions skipped as invisible.
 fn march(
     volume: &Volume,
     opts: &RenderOptions,
@@ -196,7 +202,7 @@ fn march(
     o: [f64; 3],
     d: [f64; 3],
     ray: &mut RayState,
-) -> u64 {
+) -> (u64, u64) {
     let part = volume.partition;
     let brick = volume.bricks.get(v.block);
     let level = part.blocks()[v.block].level as usize;
@@ -210,7 +216,7 @@ fn march(
     // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
     let c0 = [0, 1, 2].map(|a| (o[a] - prob_lo[a]) / dx[a] - brick.samples.lo[a] as f64 - shift);
     let cd = [0, 1, 2].map(|a| d[a] / dx[a]);
-    let n = ((t1 - t0) / h).ceil().max(1.0) as u64;
+    let n = ceil_count((t1 - t0) / h);
     let path = Path {
         start: [0, 1, 2].map(|a| (c0[a] + (t0 + 0.5 * h) * cd[a]) as f32),
         step: [0, 1, 2].map(|a| (h * cd[a]) as f32),
@@ -263,6 +269,14 @@ fn march(
     }
 }
 
+/// `max(1, ceil(x))` for `x ≥ 0`, without a libm call (baseline x86-64 has no rounding
+/// instruction, and this runs once per block a ray crosses).
+#[inline]
+fn ceil_count(x: f64) -> u64 {
+    let n = x as u64;
+    (n + u64::from((n as f64) < x)).max(1)
+}
+
 /// How a sample changes the ray.
 trait Shade {
     fn shade(&self, ray: &mut RayState, v: f32, dt: f32);
@@ -293,6 +307,8 @@ impl Shade for Grey<'_> {
 
 /// How a value is reconstructed at a brick coordinate (0 = the first sample).
 trait Reconstruct {
+    /// `corner(c)` is `floor(c + BIAS)` per axis inside the brick (clamped outside).
+    const BIAS: f32;
     /// The lowest sample index the look-up at `c` reads.
     fn corner(&self, c: [f32; 3]) -> [usize; 3];
     fn sample(&self, c: [f32; 3]) -> f32;
@@ -333,6 +349,8 @@ impl<'a> Nearest<'a> {
 }
 
 impl Reconstruct for Nearest<'_> {
+    const BIAS: f32 = 0.5;
+
     #[inline(always)]
     fn corner(&self, c: [f32; 3]) -> [usize; 3] {
         let m = &self.e.max_c;
@@ -386,6 +404,8 @@ impl<'a> Trilinear<'a> {
 }
 
 impl Reconstruct for Trilinear<'_> {
+    const BIAS: f32 = 0.0;
+
     #[inline(always)]
     fn corner(&self, c: [f32; 3]) -> [usize; 3] {
         [
@@ -424,42 +444,48 @@ struct Path {
 }
 
 impl Path {
-    /// Shade every sample of the block, skipping those whose macrocell is invisible;
-    /// returns the samples reconstructed.
+    /// Shade every sample of the block, jumping over runs of samples whose macrocell is
+    /// invisible; returns the samples reconstructed and the sample positions skipped.
     #[inline(always)]
-    fn run(
+    fn run<R: Reconstruct>(
         &self,
         ray: &mut RayState,
         stop_below: f32,
         skip: &Skip,
-        rec: &impl Reconstruct,
+        rec: &R,
         shade: &impl Shade,
-    ) -> u64 {
-        let mut taken = 0;
-        for i in 0..self.n {
-            let (c, dt) = if i == self.n - 1 {
-                (self.last_mid, self.last_dt)
-            } else {
-                let f = i as f32;
-                (
-                    [
-                        self.start[0] + f * self.step[0],
-                        self.start[1] + f * self.step[1],
-                        self.start[2] + f * self.step[2],
-                    ],
-                    self.h,
-                )
-            };
-            if skip.invisible(rec.corner(c)) {
+    ) -> (u64, u64) {
+        let (mut taken, mut skipped) = (0, 0);
+        let full = self.n - 1;
+        let mut i = 0;
+        while i < full {
+            let f = i as f32;
+            let c = [
+                self.start[0] + f * self.step[0],
+                self.start[1] + f * self.step[1],
+                self.start[2] + f * self.step[2],
+            ];
+            if let Some(m) = skip.invisible_cell(rec.corner(c)) {
+                let jump = (1 + skip.run_length(c, m, R::BIAS, self.step)).min(full - i);
+                skipped += jump;
+                i += jump;
                 continue;
             }
-            shade.shade(ray, rec.sample(c), dt);
+            shade.shade(ray, rec.sample(c), self.h);
             taken += 1;
             if ray.max_transmittance() < stop_below {
-                break;
+                return (taken, skipped);
             }
+            i += 1;
         }
-        taken
+        let c = self.last_mid;
+        if skip.invisible_cell(rec.corner(c)).is_some() {
+            skipped += 1;
+        } else {
+            shade.shade(ray, rec.sample(c), self.last_dt);
+            taken += 1;
+        }
+        (taken, skipped)
     }
 }
 
@@ -470,13 +496,92 @@ struct Skip<'a> {
 }
 
 impl Skip<'_> {
-    /// True when the macrocell holding sample corner `q` is invisible.
+    /// The macrocell holding sample corner `q`, if it is invisible.
     #[inline(always)]
-    fn invisible(&self, q: [usize; 3]) -> bool {
+    fn invisible_cell(&self, q: [usize; 3]) -> Option<[usize; 3]> {
         if self.invisible.is_empty() {
-            return false;
+            return None;
         }
         let m = q.map(|v| v >> MACRO_SHIFT);
-        self.invisible[m[0] + self.dims[0] * (m[1] + self.dims[1] * m[2])]
+        self.invisible[m[0] + self.dims[0] * (m[1] + self.dims[1] * m[2])].then_some(m)
+    }
+
+    /// How many of the following samples (positions `c + j·step`, `j = 1, 2, ...`) are
+    /// certain to have their corner `floor(c + bias)` in macrocell `m` as well. An
+    /// underestimate only costs a look-up; the margin keeps f32 rounding of the sample
+    /// positions from ever making it an overestimate.
+    #[cold]
+    fn run_length(&self, c: [f32; 3], m: [usize; 3], bias: f32, step: [f32; 3]) -> u64 {
+        const MARGIN: f32 = 0.01;
+        let edge = (1usize << MACRO_SHIFT) as f32;
+        let mut k = f32::INFINITY;
+        for a in 0..3 {
+            let p = c[a] + bias;
+            let room = if step[a] > 0.0 {
+                ((m[a] + 1) as f32 * edge - p - MARGIN) / step[a]
+            } else if step[a] < 0.0 {
+                (p - m[a] as f32 * edge - MARGIN) / -step[a]
+            } else {
+                continue;
+            };
+            k = k.min(room);
+        }
+        // Saturating: a negative room (a clamped corner) means no run, NaN likewise.
+        if k >= 1.0 {
+            k.min(u32::MAX as f32) as u64
+        } else {
+            0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::SplitMix;
+
+    /// Every sample a run claims, computed as `Path::run` computes positions, has its
+    /// corner in the same macrocell: a run never skips a sample of another macrocell.
+    #[test]
+    fn run_lengths_never_leave_the_macrocell() {
+        let invisible = vec![true; 64];
+        let skip = Skip {
+            invisible: &invisible,
+            dims: [4, 4, 4],
+        };
+        let mut rng = SplitMix::new(11);
+        let (mut runs, mut claimed) = (0, 0);
+        for trial in 0..200_000 {
+            let start = [0; 3].map(|_| (rng.unit() * 31.0) as f32);
+            let step = [0; 3].map(|_| match rng.range(0, 5) {
+                0 => 0.0,
+                _ => ((rng.unit() - 0.5) * 3.0) as f32,
+            });
+            let bias = if trial % 2 == 0 { 0.0 } else { 0.5 };
+            let at = |i: u64| [0, 1, 2].map(|a| start[a] + i as f32 * step[a]);
+            let cell = |c: [f32; 3]| c.map(|v| ((v + bias).floor() as i64) >> MACRO_SHIFT);
+            let inside = |c: [f32; 3]| c.iter().all(|&v| (0.0..31.0).contains(&v));
+            let i = rng.range(0, 40) as u64;
+            let c = at(i);
+            if !inside(c) {
+                continue;
+            }
+            let m = cell(c);
+            let k = skip.run_length(c, m.map(|v| v as usize), bias, step);
+            runs += u64::from(k > 0);
+            claimed += k.min(500);
+            for j in 1..=k.min(500) {
+                assert_eq!(
+                    cell(at(i + j)),
+                    m,
+                    "start {start:?} step {step:?} bias {bias} i {i} j {j} of {k}"
+                );
+            }
+        }
+        // The runs are not trivially empty: most samples of a macrocell are claimed.
+        assert!(
+            runs > 50_000 && claimed > 200_000,
+            "{runs} runs, {claimed} claimed"
+        );
     }
 }

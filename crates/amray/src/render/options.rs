@@ -43,7 +43,8 @@ impl Default for RenderOptions {
 pub struct RenderStats {
     /// Samples taken (field look-ups).
     pub samples: u64,
-    /// Block visits skipped as invisible.
+    /// Sample positions inside visited blocks skipped because their macrocell is
+    /// invisible (whole invisible blocks and subtrees are pruned before this).
     pub skipped: u64,
     /// Wall-clock seconds.
     pub seconds: f64,
