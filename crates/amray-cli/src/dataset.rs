@@ -14,7 +14,8 @@ use amray::synth::{Preset, SynthOptions};
 #[derive(Args, Debug, Clone)]
 #[group(required = true, multiple = false)]
 pub struct DatasetArgs {
-    /// A dataset on disk (an AMReX plotfile directory).
+    /// A dataset on disk: an AMReX plotfile directory, or an Enzo parameter file (or
+    /// its DDxxxx directory).
     pub path: Option<PathBuf>,
     /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³).
     #[arg(long, value_name = "PRESET")]
@@ -36,6 +37,57 @@ pub fn open(data: &DatasetArgs, synth: &SynthArgs) -> Result<Hierarchy> {
         synth: data.synth.clone(),
         seed: Some(synth.seed),
     })
+}
+
+/// What opening a dataset found out besides the hierarchy: the format and the
+/// reader's notes (fields it derived, and how).
+#[derive(Debug, Clone)]
+pub struct Found {
+    /// The format's name ("AMReX plotfile", "Enzo (packed HDF5)", "synthetic").
+    pub format: String,
+    /// One line each.
+    pub notes: Vec<String>,
+}
+
+impl Found {
+    /// Print the format and the notes, one line each.
+    pub fn print(&self) {
+        println!("format: {}", self.format);
+        for n in &self.notes {
+            println!("note: {n}");
+        }
+    }
+}
+
+/// Open the dataset the user named, and say what was found.
+pub fn open_described(data: &DatasetArgs, synth: &SynthArgs) -> Result<(Hierarchy, Found)> {
+    open_source_described(&DataSource {
+        path: data.path.clone(),
+        synth: data.synth.clone(),
+        seed: Some(synth.seed),
+    })
+}
+
+/// Open a dataset described as in a scene file, and say what was found.
+pub fn open_source_described(data: &DataSource) -> Result<(Hierarchy, Found)> {
+    match (&data.synth, &data.path) {
+        (None, Some(path)) => {
+            let ds = amray::io::open_dataset(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let found = Found {
+                format: ds.format.name().to_string(),
+                notes: ds.notes,
+            };
+            Ok((ds.hierarchy, found))
+        }
+        _ => {
+            let found = Found {
+                format: "synthetic".into(),
+                notes: Vec::new(),
+            };
+            Ok((open_source(data)?, found))
+        }
+    }
 }
 
 /// Open a dataset described as in a scene file.

@@ -29,6 +29,8 @@ pub struct InfoArgs {
 #[derive(Serialize)]
 struct Info {
     origin: String,
+    format: String,
+    notes: Vec<String>,
     domain: [i64; 3],
     prob_lo: [f64; 3],
     prob_hi: [f64; 3],
@@ -68,8 +70,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     if args.data.path.is_none() && args.data.synth.is_none() {
         anyhow::bail!("give a dataset path or --synth PRESET (or --gpu for the adapter)");
     }
-    let h = dataset::open(&args.data, &args.synth)?;
-    let info = collect(&h, start)?;
+    let (h, found) = dataset::open_described(&args.data, &args.synth)?;
+    let info = collect(&h, found, start)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
     } else {
@@ -78,7 +80,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     Ok(())
 }
 
-fn collect(h: &Hierarchy, start: std::time::Instant) -> Result<Info> {
+fn collect(h: &Hierarchy, found: dataset::Found, start: std::time::Instant) -> Result<Info> {
     let levels = h
         .levels()
         .iter()
@@ -108,6 +110,8 @@ fn collect(h: &Hierarchy, start: std::time::Instant) -> Result<Info> {
     let g = h.geometry();
     Ok(Info {
         origin: h.origin().to_string(),
+        format: found.format,
+        notes: found.notes,
         domain: g.domain.size(),
         prob_lo: g.prob_lo,
         prob_hi: g.prob_hi,
@@ -124,11 +128,15 @@ fn collect(h: &Hierarchy, start: std::time::Instant) -> Result<Info> {
 fn print_text(info: &Info) {
     let [nx, ny, nz] = info.domain;
     println!("dataset   {}", info.origin);
+    println!("format: {}", info.format);
     println!(
         "domain    {nx} x {ny} x {nz} cells on [{:?} .. {:?}], time {}",
         info.prob_lo, info.prob_hi, info.time
     );
     println!("centering {:?}", info.centering);
+    for n in &info.notes {
+        println!("note: {n}");
+    }
     println!();
     println!("level  ratio  patches        cells   covered  dx");
     for l in &info.levels {
