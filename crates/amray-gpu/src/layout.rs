@@ -51,20 +51,6 @@ pub(crate) struct Layout {
     pub macros: usize,
 }
 
-fn depth(part: &Partition) -> usize {
-    let nodes = part.nodes();
-    let mut deepest = 0;
-    let mut stack = vec![(part.root(), 1usize)];
-    while let Some((n, d)) = stack.pop() {
-        deepest = deepest.max(d);
-        if let Node::Split { low, high, .. } = nodes[n as usize] {
-            stack.push((low, d + 1));
-            stack.push((high, d + 1));
-        }
-    }
-    deepest
-}
-
 fn u32_of(what: &'static str, v: u64) -> Result<u32> {
     u32::try_from(v).map_err(|_| Error::Unsupported {
         what,
@@ -178,7 +164,7 @@ impl Layout {
             words,
             planes,
             block_base,
-            depth: depth(part),
+            depth: part.depth(),
             places,
             chunk_len,
             macros,
@@ -197,29 +183,6 @@ pub(crate) struct TfWords {
     pub macro_base: u32,
     /// Per block: whether some ray may read it (not pruned as invisible).
     pub needed: Vec<bool>,
-}
-
-/// Per node: true when every block below it is invisible under `optics` (as the CPU
-/// renderer's pruning).
-fn pruned_nodes(part: &Partition, leaf: impl Fn(u32) -> bool) -> Vec<bool> {
-    let nodes = part.nodes();
-    let mut all = vec![false; nodes.len()];
-    // Children before parents: a split is finished when it is popped the second time.
-    let mut stack = vec![(part.root(), false)];
-    while let Some((n, children_done)) = stack.pop() {
-        match nodes[n as usize] {
-            Node::Leaf { block } => all[n as usize] = leaf(block),
-            Node::Split { low, high, .. } if children_done => {
-                all[n as usize] = all[low as usize] && all[high as usize];
-            }
-            Node::Split { low, high, .. } => {
-                stack.push((n, true));
-                stack.push((low, false));
-                stack.push((high, false));
-            }
-        }
-    }
-    all
 }
 
 impl TfWords {
@@ -251,7 +214,8 @@ impl TfWords {
             .iter()
             .map(|b| optics.is_invisible(b.min, b.max))
             .collect();
-        let pruned = pruned_nodes(part, |b| invisible_block[b as usize]);
+        // The CPU renderer's pruning: subtrees whose every block is invisible.
+        let pruned = part.subtree_all(|b| invisible_block[b as usize]);
         let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
         for e in entries {
             words.extend(e.map(f32::to_bits));

@@ -268,11 +268,11 @@ fn binding_limit(bytes: u64) -> GpuOptions {
 }
 
 /// Adapters without SHADER_F64 set up rays and traverse in f32. Brick coordinates then
-/// carry errors of about 1e-7 of the domain, so a sample near a cell face may take the
-/// neighbouring cell: harmless for trilinear reconstruction (continuous), held to the
-/// same 1e-3 here, but visible under nearest sampling with a steep transfer function
-/// (measured up to ~1.5e-2 of the maximum on data1 with the log colormap), which is only
-/// reported. This runs the f32 path on any adapter.
+/// carry errors of about 1e-7 of the domain, so a sample within that of a cell face may
+/// take the neighbouring cell, and a ray lying exactly in a face may take the other side
+/// of it. Trilinear reconstruction is continuous and is held to the same 1e-3 here;
+/// nearest sampling is only reported (measured ≤ 1e-4 of the maximum on data1 at 96
+/// pixels, but a face tie can flip a whole pixel). This runs the f32 path on any adapter.
 #[test]
 fn f32_ray_setup_stays_close() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
