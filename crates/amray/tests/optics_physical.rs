@@ -306,30 +306,3 @@ fn zero_absorption_is_transparent_and_absorption_reddens() {
     }
     assert!(last < 0.1, "{last}");
 }
-
-#[test]
-fn tmp_timing() {
-    let t0 = std::time::Instant::now();
-    let o = PhysicalOptics::compile(&PhysicalTf::default(), 1.0, 1.0).unwrap();
-    eprintln!("compile default: {:?}", t0.elapsed());
-    let mut worst = 0.0f64;
-    let mut at = 0.0;
-    for i in 0..90000 {
-        let lt = i as f64 * 1e-4 + 0.00003;
-        let c = o.colours().lookup(lt as f32);
-        let e = normalised_fluxes(DEFAULT_FILTERS, 10f64.powf(lt));
-        for k in 0..3 {
-            let d = (c[k] as f64 - e[k]).abs();
-            if d > worst {
-                worst = d;
-                at = lt;
-            }
-        }
-    }
-    eprintln!("table worst abs err {worst:e} at {at}");
-    let t0 = std::time::Instant::now();
-    for t in [1.0, 2.0, 5.0, 10.0, 100.0] {
-        let _ = normalised_fluxes(DEFAULT_FILTERS, t);
-        eprintln!("{t}: {:?}", t0.elapsed());
-    }
-}

@@ -9,6 +9,7 @@ use clap::{Args, ValueEnum};
 
 use amray::camera::{Axis, Camera, Lens};
 use amray::image::{ImageFormat, ToneMap, write_image};
+use amray::optics::physical::{Filter, PhysicalTf, parse_filters};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
 use amray::render::{Interpolation, RenderOptions};
 use amray::scene::{DataSource, ImageSize, Scene};
@@ -56,6 +57,27 @@ pub struct RenderArgs {
     /// Optical depth of a domain-wide slab at opacity 1 (colormap TF).
     #[arg(long)]
     pub opacity_scale: Option<f64>,
+    /// Physical TF: radiance of a domain-wide slab at the reference density in its
+    /// brightest channel, without absorption.
+    #[arg(long)]
+    pub emission_scale: Option<f64>,
+    /// Physical TF: optical depth in B of a domain-wide slab at the reference density
+    /// (0: emission only). Other channels get (λ_B/λ)^4 of it (Rayleigh).
+    #[arg(long)]
+    pub absorption_scale: Option<f64>,
+    /// Physical TF: the filters of the R,G,B channels, from U,B,V,R,I (default R,V,B).
+    #[arg(long, value_parser = parse_filter_list)]
+    pub filters: Option<[Filter; 3]>,
+    /// Physical TF: the temperature field, in kelvin (default "temperature").
+    #[arg(long)]
+    pub temperature_field: Option<String>,
+    /// Physical TF: the density field (default "density").
+    #[arg(long)]
+    pub density_field: Option<String>,
+    /// Physical TF: the reference density ρ_ref that emission and absorption scale
+    /// with (default: the density field's maximum).
+    #[arg(long)]
+    pub density_ref: Option<f64>,
     /// Orthographic view along an axis, framing the whole domain, oriented like yt's
     /// projections: x (right +y, up +z), y (right +z, up +x), z (right +x, up +y).
     #[arg(long, value_enum)]
@@ -109,6 +131,9 @@ pub enum TfKind {
     Projection,
     /// Colormap colour with a grey opacity ramp.
     Colormap,
+    /// Blackbody colour of the temperature through three filters, emission and
+    /// Rayleigh absorption proportional to density (the paper's model).
+    Physical,
 }
 
 /// Axis views on the command line.
@@ -141,6 +166,10 @@ fn parse_list<const N: usize>(s: &str) -> Result<[f64; N], String> {
         *o = p.parse().map_err(|_| format!("{p:?} is not a number"))?;
     }
     Ok(out)
+}
+
+fn parse_filter_list(s: &str) -> Result<[Filter; 3], String> {
+    parse_filters(s).map_err(|e| e.to_string())
 }
 
 fn parse_pair(s: &str) -> Result<[f64; 2], String> {
@@ -222,6 +251,7 @@ fn tf_name(tf: &TransferFunction) -> &'static str {
     match tf {
         TransferFunction::Projection => "projection",
         TransferFunction::Colormap(_) => "colormap",
+        TransferFunction::Physical(_) => "physical",
     }
 }
 
@@ -313,6 +343,9 @@ fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction) {
         Some(TfKind::Colormap) if !matches!(tf, TransferFunction::Colormap(_)) => {
             *tf = TransferFunction::Colormap(ColormapTf::default())
         }
+        Some(TfKind::Physical) if !matches!(tf, TransferFunction::Physical(_)) => {
+            *tf = TransferFunction::Physical(PhysicalTf::default())
+        }
         None if wants_colormap && !matches!(tf, TransferFunction::Colormap(_)) => {
             *tf = TransferFunction::Colormap(ColormapTf::default())
         }
@@ -330,6 +363,26 @@ fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction) {
         }
         if let Some(o) = args.opacity_scale {
             c.opacity_scale = o;
+        }
+    }
+    if let TransferFunction::Physical(p) = tf {
+        if let Some(v) = args.emission_scale {
+            p.emission_scale = v;
+        }
+        if let Some(v) = args.absorption_scale {
+            p.absorption_scale = v;
+        }
+        if let Some(f) = args.filters {
+            p.filters = f;
+        }
+        if let Some(f) = &args.temperature_field {
+            p.temperature_field = f.clone();
+        }
+        if let Some(f) = &args.density_field {
+            p.density_field = f.clone();
+        }
+        if let Some(r) = args.density_ref {
+            p.density_ref = Some(r);
         }
     }
 }

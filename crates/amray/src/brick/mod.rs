@@ -53,6 +53,18 @@ pub struct Bricks {
 }
 
 impl Bricks {
+    /// True when `other` has bricks of the same sample boxes, so that one brick
+    /// coordinate addresses the same point in both.
+    pub fn same_layout(&self, other: &Bricks) -> bool {
+        self.centering == other.centering
+            && self.bricks.len() == other.bricks.len()
+            && self
+                .bricks
+                .iter()
+                .zip(&other.bricks)
+                .all(|(a, b)| a.samples == b.samples)
+    }
+
     /// Build the bricks of field `field` with `ghost` ghost cells (cell-centred data; 1 is
     /// enough for trilinear sampling, 0 for nearest).
     pub fn build(h: &Hierarchy, part: &Partition, field: usize, ghost: i64) -> Result<Bricks> {

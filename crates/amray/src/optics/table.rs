@@ -2,6 +2,7 @@
 //! value, evaluated per sample by the renderers, plus the range test that empty-space
 //! skipping relies on.
 
+use super::physical::PhysicalOptics;
 use super::{Colormap, Scale, TransferFunction};
 use crate::Result;
 
@@ -46,6 +47,9 @@ pub enum Optics {
     Projection,
     /// Table of `(ε_R, ε_G, ε_B, κ)` over the mapped value.
     Table(Table),
+    /// The physical model: the primary value is the density, the secondary one
+    /// `log10` of the temperature.
+    Physical(PhysicalOptics),
 }
 
 /// The colormap table and its mapping.
@@ -62,7 +66,8 @@ pub struct Table {
 
 impl Optics {
     /// Compile `tf` for a field whose values span `field_range`, in a domain whose
-    /// largest extent is `domain_length`.
+    /// largest extent is `domain_length`. For the physical model the field is its
+    /// density field (the first of [`TransferFunction::fields`]).
     pub fn compile(
         tf: &TransferFunction,
         field_range: [f64; 2],
@@ -71,6 +76,13 @@ impl Optics {
         let c = match tf {
             TransferFunction::Projection => return Ok(Optics::Projection),
             TransferFunction::Colormap(c) => c,
+            TransferFunction::Physical(p) => {
+                return Ok(Optics::Physical(PhysicalOptics::compile(
+                    p,
+                    field_range[1],
+                    domain_length,
+                )?));
+            }
         };
         let cmap = Colormap::by_name(&c.colormap)?;
         let [mut lo, mut hi] = c.range.unwrap_or(field_range);
@@ -123,6 +135,16 @@ impl Optics {
         match self {
             Optics::Projection => ValueSpace::Linear,
             Optics::Table(t) => t.space,
+            Optics::Physical(_) => PhysicalOptics::DENSITY_SPACE,
+        }
+    }
+
+    /// The space of the second field's samples, for optics that take two (the physical
+    /// model's temperature).
+    pub fn secondary_space(&self) -> Option<ValueSpace> {
+        match self {
+            Optics::Projection | Optics::Table(_) => None,
+            Optics::Physical(_) => Some(PhysicalOptics::TEMPERATURE_SPACE),
         }
     }
 
@@ -132,10 +154,20 @@ impl Optics {
     }
 
     /// Emission and extinction of a sample whose value `v` is already in
-    /// [`value_space`](Self::value_space).
+    /// [`value_space`](Self::value_space). Optics of two fields see the coldest
+    /// temperature here; use [`eval_pair`](Self::eval_pair).
     #[inline]
     pub fn eval(&self, v: f32) -> Sample {
+        self.eval_pair(v, f32::NAN)
+    }
+
+    /// Emission and extinction of a sample of value `v` in
+    /// [`value_space`](Self::value_space) and, for optics of two fields, second value
+    /// `w` in [`secondary_space`](Self::secondary_space) (ignored otherwise).
+    #[inline]
+    pub fn eval_pair(&self, v: f32, w: f32) -> Sample {
         match self {
+            Optics::Physical(p) => p.eval(w, v),
             Optics::Projection => Sample {
                 emission: [v; 3],
                 extinction: [0.0; 3],
@@ -156,6 +188,7 @@ impl Optics {
     pub fn is_invisible(&self, min: f32, max: f32) -> bool {
         match self {
             Optics::Projection => min == 0.0 && max == 0.0,
+            Optics::Physical(p) => p.is_invisible(min, max),
             Optics::Table(t) => {
                 let (a, b) = (t.position(min), t.position(max));
                 let i0 = a.floor() as usize;

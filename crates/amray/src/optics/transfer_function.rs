@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Opacity;
+use super::physical::PhysicalTf;
 
 /// How field values map to the unit interval before colour and opacity look-up.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -59,6 +60,22 @@ pub enum TransferFunction {
     Projection,
     /// Colormap colour and grey opacity.
     Colormap(ColormapTf),
+    /// The paper's physical model: blackbody colour of the temperature through three
+    /// filters, emission and Rayleigh-like extinction proportional to density. Samples
+    /// two fields (its own `density_field` and `temperature_field`), not the render's.
+    Physical(PhysicalTf),
+}
+
+impl TransferFunction {
+    /// The fields this transfer function samples, given the render's field: that field
+    /// for projection and colormap, the density and temperature fields (in that order:
+    /// the first is the one empty-space skipping tests) for the physical model.
+    pub fn fields<'a>(&'a self, field: &'a str) -> Vec<&'a str> {
+        match self {
+            TransferFunction::Projection | TransferFunction::Colormap(_) => vec![field],
+            TransferFunction::Physical(p) => vec![&p.density_field, &p.temperature_field],
+        }
+    }
 }
 
 impl Default for TransferFunction {

@@ -11,9 +11,10 @@ use super::{Interpolation, RenderOptions, RenderStats};
 use crate::brick::{Bricks, MACRO_SHIFT};
 use crate::camera::Frame;
 use crate::integrator::RayState;
+use crate::optics::physical::PhysicalOptics;
 use crate::optics::{Optics, Table};
 use crate::partition::Partition;
-use crate::{Centering, Image};
+use crate::{Centering, Error, Image, Result};
 
 const TILE: u32 = 16;
 
@@ -26,6 +27,9 @@ pub struct Volume<'a> {
     pub bricks: &'a Bricks,
     /// The compiled transfer function.
     pub optics: &'a Optics,
+    /// Bricks of the second field optics of two fields sample (the physical model's
+    /// `log10` temperature), laid out exactly as `bricks`.
+    pub secondary: Option<&'a Bricks>,
     /// Per brick, per macrocell: true when every value it holds is invisible.
     invisible: Vec<Vec<bool>>,
     /// Per kD-tree node: true when every block below it is invisible.
@@ -33,8 +37,44 @@ pub struct Volume<'a> {
 }
 
 impl<'a> Volume<'a> {
-    /// Pair bricks with optics, classifying every macrocell.
+    /// Pair bricks with optics of one field, classifying every macrocell. Optics of two
+    /// fields need [`Volume::with_secondary`]; without it they see the coldest
+    /// temperature everywhere.
     pub fn new(partition: &'a Partition, bricks: &'a Bricks, optics: &'a Optics) -> Volume<'a> {
+        Volume::build(partition, bricks, None, optics)
+    }
+
+    /// Pair bricks with optics, with the bricks of the second field the optics sample
+    /// (if they take two): an error if those are missing or not laid out as `bricks`.
+    pub fn with_secondary(
+        partition: &'a Partition,
+        bricks: &'a Bricks,
+        secondary: Option<&'a Bricks>,
+        optics: &'a Optics,
+    ) -> Result<Volume<'a>> {
+        let needs = optics.secondary_space().is_some();
+        match secondary {
+            None if needs => Err(Error::InvalidScene {
+                what: "the transfer function samples two fields but only one was given".into(),
+            }),
+            Some(s) if needs && !s.same_layout(bricks) => Err(Error::InvalidScene {
+                what: "the two fields' bricks are not laid out alike".into(),
+            }),
+            _ => Ok(Volume::build(
+                partition,
+                bricks,
+                secondary.filter(|_| needs),
+                optics,
+            )),
+        }
+    }
+
+    fn build(
+        partition: &'a Partition,
+        bricks: &'a Bricks,
+        secondary: Option<&'a Bricks>,
+        optics: &'a Optics,
+    ) -> Volume<'a> {
         let invisible = bricks
             .all()
             .par_iter()
@@ -54,6 +94,7 @@ impl<'a> Volume<'a> {
             partition,
             bricks,
             optics,
+            secondary,
             invisible,
             pruned,
         }
@@ -266,6 +307,29 @@ fn march(
             &Trilinear::new(values, dims),
             &Grey(t),
         ),
+        (Optics::Physical(p), nearest) => {
+            // Without temperature bricks every sample is as cold as the table goes.
+            let cold = vec![f32::NAN; values.len()];
+            let temperature = match volume.secondary {
+                Some(s) => &s.get(v.block).values[..],
+                None => &cold[..],
+            };
+            let shade = Physical {
+                optics: p,
+                temperature,
+            };
+            if nearest {
+                path.run(ray, stop_below, &skip, &Nearest::new(values, dims), &shade)
+            } else {
+                path.run(
+                    ray,
+                    stop_below,
+                    &skip,
+                    &Trilinear::new(values, dims),
+                    &shade,
+                )
+            }
+        }
     }
 }
 
@@ -277,9 +341,9 @@ fn ceil_count(x: f64) -> u64 {
     (n + u64::from((n as f64) < x)).max(1)
 }
 
-/// How a sample changes the ray.
+/// How a sample at brick coordinate `c` changes the ray.
 trait Shade {
-    fn shade(&self, ray: &mut RayState, v: f32, dt: f32);
+    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32);
 }
 
 /// Projection: emission equals the value, no absorption.
@@ -287,7 +351,8 @@ struct EmitOnly;
 
 impl Shade for EmitOnly {
     #[inline(always)]
-    fn shade(&self, ray: &mut RayState, v: f32, dt: f32) {
+    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
+        let v = rec.sample(c);
         for c in 0..3 {
             ray.radiance[c] += ray.transmittance[c] * v * dt;
         }
@@ -299,9 +364,25 @@ struct Grey<'a>(&'a Table);
 
 impl Shade for Grey<'_> {
     #[inline(always)]
-    fn shade(&self, ray: &mut RayState, v: f32, dt: f32) {
-        let e = self.0.lookup(v);
+    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
+        let e = self.0.lookup(rec.sample(c));
         ray.segment_grey([e[0], e[1], e[2]], e[3], dt);
+    }
+}
+
+/// The physical model: density from the reconstructed bricks, `log10 T` from the
+/// temperature bricks at the same position, per-channel extinction.
+struct Physical<'a> {
+    optics: &'a PhysicalOptics,
+    temperature: &'a [f32],
+}
+
+impl Shade for Physical<'_> {
+    #[inline(always)]
+    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
+        let rho = rec.sample(c);
+        let log_t = rec.sample_from(self.temperature, c);
+        ray.segment(&self.optics.eval(log_t, rho), dt);
     }
 }
 
@@ -311,6 +392,9 @@ trait Reconstruct {
     const BIAS: f32;
     /// The lowest sample index the look-up at `c` reads.
     fn corner(&self, c: [f32; 3]) -> [usize; 3];
+    /// The value at `c` of another array laid out as this brick's.
+    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32;
+    /// The value at `c`.
     fn sample(&self, c: [f32; 3]) -> f32;
 }
 
@@ -362,9 +446,14 @@ impl Reconstruct for Nearest<'_> {
     }
 
     #[inline(always)]
-    fn sample(&self, c: [f32; 3]) -> f32 {
+    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32 {
         let [i, j, k] = self.corner(c);
-        self.values[i + self.e.sy * j + self.e.sz * k]
+        values[i + self.e.sy * j + self.e.sz * k]
+    }
+
+    #[inline(always)]
+    fn sample(&self, c: [f32; 3]) -> f32 {
+        self.sample_from(self.values, c)
     }
 }
 
@@ -417,12 +506,17 @@ impl Reconstruct for Trilinear<'_> {
 
     #[inline(always)]
     fn sample(&self, c: [f32; 3]) -> f32 {
+        self.sample_from(self.values, c)
+    }
+
+    #[inline(always)]
+    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32 {
         let (i, fx) = self.axis(c[0], 0);
         let (j, fy) = self.axis(c[1], 1);
         let (k, fz) = self.axis(c[2], 2);
         let [sx, sy, sz] = self.step;
         let base = i + self.e.sy * j + self.e.sz * k;
-        let v = &self.values[base..];
+        let v = &values[base..];
         let lerp = |a: f32, b: f32, f: f32| a + f * (b - a);
         let x00 = lerp(v[0], v[sx], fx);
         let x10 = lerp(v[sy], v[sy + sx], fx);
@@ -471,7 +565,7 @@ impl Path {
                 i += jump;
                 continue;
             }
-            shade.shade(ray, rec.sample(c), self.h);
+            shade.shade(ray, rec, c, self.h);
             taken += 1;
             if ray.max_transmittance() < stop_below {
                 return (taken, skipped);
@@ -482,7 +576,7 @@ impl Path {
         if skip.invisible_cell(rec.corner(c)).is_some() {
             skipped += 1;
         } else {
-            shade.shade(ray, rec.sample(c), self.last_dt);
+            shade.shade(ray, rec, c, self.last_dt);
             taken += 1;
         }
         (taken, skipped)

@@ -1,6 +1,7 @@
-//! A long-lived CPU renderer for one field of one hierarchy: the partition and bricks
-//! are built once, while camera, transfer function and sampling may change every frame
-//! without rebuilding them.
+//! A long-lived CPU renderer for one hierarchy: the partition is built once, and the
+//! bricks of each field (in each value space) the first time a transfer function needs
+//! them, so that camera, transfer function and sampling may change every frame without
+//! rebuilding anything.
 
 use std::sync::OnceLock;
 
@@ -12,13 +13,15 @@ use crate::optics::{Optics, TransferFunction, ValueSpace};
 use crate::partition::Partition;
 use crate::{Hierarchy, Image, Result};
 
-/// Partition and bricks of one field, ready to render from any view.
+/// Partition and per-field bricks of one hierarchy, ready to render from any view.
 #[derive(Debug)]
 pub struct CpuRenderer {
+    hierarchy: Hierarchy,
     partition: Partition,
-    bricks: Bricks,
-    /// The bricks in log10, made the first time a log-scaled transfer function asks.
-    log_bricks: OnceLock<Bricks>,
+    /// The field projection and colormap transfer functions render.
+    field: usize,
+    /// Per field: bricks of its own values and of their `log10`, made on first use.
+    cache: Vec<[OnceLock<Bricks>; 2]>,
     domain_length: f64,
     /// Seconds spent building the kD-tree.
     pub partition_seconds: f64,
@@ -33,19 +36,20 @@ impl CpuRenderer {
         let start = std::time::Instant::now();
         let partition = Partition::build(h);
         let partition_seconds = start.elapsed().as_secs_f64();
-        let start = std::time::Instant::now();
-        // One ghost layer serves both nearest (which never reads it) and trilinear.
-        let bricks = Bricks::build(h, &partition, index, 1)?;
-        let brick_seconds = start.elapsed().as_secs_f64();
         let domain_length = h.geometry().extent().into_iter().fold(0.0, f64::max);
-        Ok(CpuRenderer {
+        let mut r = CpuRenderer {
+            hierarchy: h.clone(),
             partition,
-            bricks,
-            log_bricks: OnceLock::new(),
+            field: index,
+            cache: h.fields().iter().map(|_| Default::default()).collect(),
             domain_length,
             partition_seconds,
-            brick_seconds,
-        })
+            brick_seconds: 0.0,
+        };
+        let start = std::time::Instant::now();
+        r.field_bricks(index, ValueSpace::Linear)?;
+        r.brick_seconds = start.elapsed().as_secs_f64();
+        Ok(r)
     }
 
     /// The kD-tree.
@@ -53,19 +57,80 @@ impl CpuRenderer {
         &self.partition
     }
 
-    /// The bricks of the field in the space `optics` samples in.
+    /// The bricks of field `field` in `space`, built on first use. One ghost layer
+    /// serves both nearest (which never reads it) and trilinear sampling.
+    pub fn field_bricks(&self, field: usize, space: ValueSpace) -> Result<&Bricks> {
+        let slot = |s: ValueSpace| &self.cache[field][usize::from(s == ValueSpace::Log10)];
+        if let Some(b) = slot(space).get() {
+            return Ok(b);
+        }
+        let linear = match slot(ValueSpace::Linear).get() {
+            Some(b) => b,
+            None => {
+                let b = Bricks::build(&self.hierarchy, &self.partition, field, 1)?;
+                // Another thread may have won the race; either result is the same.
+                let _ = slot(ValueSpace::Linear).set(b);
+                slot(ValueSpace::Linear).get().expect("just set")
+            }
+        };
+        if space == ValueSpace::Linear {
+            return Ok(linear);
+        }
+        let _ = slot(space).set(linear.mapped(space));
+        Ok(slot(space).get().expect("just set"))
+    }
+
+    /// Field indices that `tf` samples (see [`TransferFunction::fields`]), or an error
+    /// naming a missing field and listing those that exist.
+    fn tf_fields(&self, tf: &TransferFunction) -> Result<Vec<usize>> {
+        let own = &self.hierarchy.fields()[self.field];
+        tf.fields(own)
+            .into_iter()
+            .map(|f| self.hierarchy.field_index(f))
+            .collect()
+    }
+
+    /// The bricks `optics` samples first (the renderer's field, or the physical model's
+    /// density), in its value space. Optics compiled elsewhere than
+    /// [`CpuRenderer::optics`] may name bricks not built yet; then the renderer's own
+    /// field is returned.
     pub fn bricks(&self, optics: &Optics) -> &Bricks {
-        match optics.value_space() {
-            ValueSpace::Linear => &self.bricks,
-            ValueSpace::Log10 => self
-                .log_bricks
-                .get_or_init(|| self.bricks.mapped(ValueSpace::Log10)),
+        let field = self.primary_field(optics);
+        self.field_bricks(field, optics.value_space())
+            .or_else(|_| self.field_bricks(self.field, optics.value_space()))
+            .unwrap_or_else(|_| self.cache[self.field][0].get().expect("built in new"))
+    }
+
+    /// The bricks of the second field `optics` samples, if it samples two.
+    pub fn secondary_bricks(&self, optics: &Optics) -> Option<&Bricks> {
+        let Optics::Physical(p) = optics else {
+            return None;
+        };
+        let field = self.hierarchy.field_index(p.temperature_field()).ok()?;
+        self.field_bricks(field, optics.secondary_space()?).ok()
+    }
+
+    fn primary_field(&self, optics: &Optics) -> usize {
+        match optics {
+            Optics::Physical(p) => self
+                .hierarchy
+                .field_index(p.density_field())
+                .unwrap_or(self.field),
+            _ => self.field,
         }
     }
 
-    /// Compile `tf` against this field's range and domain size.
+    /// Compile `tf` against the range of the field it samples first and this domain's
+    /// size, building the bricks it needs.
     pub fn optics(&self, tf: &TransferFunction) -> Result<Optics> {
-        Optics::compile(tf, self.bricks.data_range(), self.domain_length)
+        let fields = self.tf_fields(tf)?;
+        let primary = self.field_bricks(fields[0], ValueSpace::Linear)?;
+        let optics = Optics::compile(tf, primary.data_range(), self.domain_length)?;
+        self.field_bricks(fields[0], optics.value_space())?;
+        if let (Some(&f), Some(space)) = (fields.get(1), optics.secondary_space()) {
+            self.field_bricks(f, space)?;
+        }
+        Ok(optics)
     }
 
     /// Render a `width` x `height` image.
@@ -91,7 +156,12 @@ impl CpuRenderer {
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<(Image, RenderStats)> {
         let frame = camera.frame(width, height)?;
-        let volume = Volume::new(&self.partition, self.bricks(optics), optics);
+        let volume = Volume::with_secondary(
+            &self.partition,
+            self.bricks(optics),
+            self.secondary_bricks(optics),
+            optics,
+        )?;
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
     }
 }

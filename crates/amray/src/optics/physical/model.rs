@@ -82,6 +82,8 @@ pub struct PhysicalOptics {
     /// Densities are clamped to `[0, density_limit]` so that ε and κ stay finite in f32.
     density_limit: f32,
     density_ref: f64,
+    density_field: String,
+    temperature_field: String,
 }
 
 fn invalid(what: String) -> Error {
@@ -160,6 +162,8 @@ impl PhysicalOptics {
             extinction_per_density: extinction.map(|k| k as f32),
             density_limit,
             density_ref,
+            density_field: tf.density_field.clone(),
+            temperature_field: tf.temperature_field.clone(),
         })
     }
 
@@ -207,6 +211,16 @@ impl PhysicalOptics {
     /// The reference density ρ_ref used.
     pub fn density_ref(&self) -> f64 {
         self.density_ref
+    }
+
+    /// The name of the field the density is sampled from.
+    pub fn density_field(&self) -> &str {
+        &self.density_field
+    }
+
+    /// The name of the field the temperature is sampled from.
+    pub fn temperature_field(&self) -> &str {
+        &self.temperature_field
     }
 }
 
