@@ -66,12 +66,24 @@ fn render_reads_enzo_and_names_the_format() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_amray"))
         .arg("render")
         .arg(enzo_data().join("no_temperature/DD0000/DD0000"))
-        .args(["--field", "Temperature", "--view", "z", "--width", "32", "-o"])
+        .args([
+            "--field",
+            "Temperature",
+            "--view",
+            "z",
+            "--width",
+            "32",
+            "-o",
+        ])
         .arg(&image)
         .output()
         .expect("the amray binary runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(stdout.contains("format: Enzo (packed HDF5)"), "{stdout}");
     assert!(stdout.contains("note: Temperature derived"), "{stdout}");
     assert!(image.is_file());
