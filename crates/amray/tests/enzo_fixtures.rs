@@ -216,9 +216,8 @@ fn series_outputs_match_expected() {
 }
 
 /// Largest relative difference between the temperature derived from `no_temperature`'s
-/// energies (file's Gamma = 1.66667, mu = 0.6) and `two_level`'s stored Temperature.
-/// The file prints Gamma to 6 digits while the writer used 5/3, which alone accounts
-/// for a relative 5e-6; f32 storage of the energies adds about 1e-7.
+/// energies (the file's Gamma = 1.66667, mu = 0.6) and `two_level`'s stored Temperature:
+/// measured 8.4e-8, i.e. f32 rounding of the stored energies and temperatures.
 #[test]
 fn derived_temperature_matches_the_stored_one() {
     let stored = enzo::read(&fixture("two_level/DD0000/DD0000")).unwrap();
@@ -245,7 +244,7 @@ fn derived_temperature_matches_the_stored_one() {
         }
     }
     println!("derived vs stored Temperature: max relative difference {worst:.3e}");
-    assert!(worst < 1e-5, "max relative difference {worst:e}");
+    assert!(worst < 2e-7, "max relative difference {worst:e}");
 }
 
 #[test]
