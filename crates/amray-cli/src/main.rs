@@ -25,6 +25,8 @@ enum Command {
     Demo(commands::demo::DemoArgs),
     /// Render an image of a dataset (PNG, EXR or NPY).
     Render(Box<commands::render::RenderArgs>),
+    /// Plot the physical model's temperature colours, or render its reddening strip.
+    Optics(commands::optics::OpticsArgs),
     /// Measure rendering speed on the synthetic presets.
     Bench(commands::bench::BenchArgs),
 }
@@ -36,6 +38,7 @@ fn main() {
         Command::Convert(args) => commands::convert::run(&args),
         Command::Demo(args) => commands::demo::run(&args),
         Command::Render(args) => commands::render::run(&args),
+        Command::Optics(args) => commands::optics::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
     };
     if let Err(e) = result {

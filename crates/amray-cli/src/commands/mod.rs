@@ -5,4 +5,5 @@ pub mod convert;
 pub mod demo;
 pub mod gpu;
 pub mod info;
+pub mod optics;
 pub mod render;

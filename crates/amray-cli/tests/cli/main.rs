@@ -5,4 +5,5 @@ mod util;
 
 mod convert;
 mod info;
+mod optics;
 mod render;
