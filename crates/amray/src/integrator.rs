@@ -2,7 +2,74 @@
 //! ray, three radiance and three transmittance channels, advanced segment by segment
 //! with the exact solution for constant ε and κ over the segment.
 
+use crate::fast_exp::exp_neg;
 use crate::optics::Sample;
+
+/// `(1 − e^{−τ})/κ` given `e = e^{−τ}`, `τ = κ Δ`: the weight of the emission over the
+/// segment. Below τ = 0.01 the series `Δ (1 − τ/2 + τ²/6)` avoids the cancellation in
+/// `1 − e` (its error there is below τ³/24 ≈ 4e-8 relative), and gives `Δ` at κ = 0.
+#[inline(always)]
+fn emitted(e: f32, k: f32, tau: f32, dt: f32) -> f32 {
+    if tau > 0.01 {
+        (1.0 - e) / k
+    } else {
+        dt * (1.0 - tau * (0.5 - tau * (1.0 / 6.0)))
+    }
+}
+
+/// What one segment does to any ray, independent of the ray's state: it adds
+/// `T · radiance` and multiplies `T` by `transmittance`. Renderers prepare several
+/// segments at once (independent work the CPU overlaps) and apply them in order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Radiance the segment emits towards its front, per channel.
+    pub radiance: [f32; 3],
+    /// The segment's transmittance, per channel.
+    pub transmittance: [f32; 3],
+}
+
+impl Segment {
+    /// A segment that changes nothing.
+    pub const NONE: Segment = Segment {
+        radiance: [0.0; 3],
+        transmittance: [1.0; 3],
+    };
+
+    /// Constant emission and extinction per channel over length `dt`.
+    #[inline(always)]
+    pub fn exact(s: &Sample, dt: f32) -> Segment {
+        let mut out = Segment::NONE;
+        for c in 0..3 {
+            let k = s.extinction[c];
+            let tau = k * dt;
+            let e = exp_neg(tau);
+            out.radiance[c] = s.emission[c] * emitted(e, k, tau, dt);
+            out.transmittance[c] = e;
+        }
+        out
+    }
+
+    /// The same extinction `k` in every channel: one exponential.
+    #[inline(always)]
+    pub fn grey(emission: [f32; 3], k: f32, dt: f32) -> Segment {
+        let tau = k * dt;
+        let e = exp_neg(tau);
+        let w = emitted(e, k, tau, dt);
+        Segment {
+            radiance: [emission[0] * w, emission[1] * w, emission[2] * w],
+            transmittance: [e; 3],
+        }
+    }
+
+    /// Emission only, no extinction: `ε Δ` in every channel.
+    #[inline(always)]
+    pub fn emission_only(v: f32, dt: f32) -> Segment {
+        Segment {
+            radiance: [v * dt; 3],
+            transmittance: [1.0; 3],
+        }
+    }
+}
 
 /// Radiance gathered so far and transmittance left, per channel.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,45 +94,32 @@ impl RayState {
     /// `L += T ε (1 − e^{−κ Δ}) / κ` (→ `T ε Δ` as κ → 0) and `T *= e^{−κ Δ}`.
     #[inline(always)]
     pub fn segment(&mut self, s: &Sample, dt: f32) {
-        for c in 0..3 {
-            let k = s.extinction[c];
-            let tau = k * dt;
-            // exp_m1 keeps (1 − e^{−τ})/κ accurate for tiny τ; κ = 0 is pure emission.
-            let w = if k > 0.0 { -(-tau).exp_m1() / k } else { dt };
-            self.radiance[c] += self.transmittance[c] * s.emission[c] * w;
-            self.transmittance[c] *= (-tau).exp();
-        }
+        self.apply(&Segment::exact(s, dt));
     }
 
     /// [`segment`](Self::segment) for an extinction that is the same in every channel
-    /// (colormap transfer functions): one exponential instead of six.
+    /// (colormap transfer functions): one exponential instead of three.
     #[inline(always)]
     pub fn segment_grey(&mut self, emission: [f32; 3], k: f32, dt: f32) {
-        let tau = k * dt;
-        let e = (-tau).exp();
-        // (1 − e^{−τ})/κ; below τ = 0.01 the series avoids cancellation in 1 − e.
-        let w = if tau > 0.01 {
-            (1.0 - e) / k
-        } else {
-            dt * (1.0 - tau * (0.5 - tau / 6.0))
-        };
-        for ((l, t), eps) in self
-            .radiance
-            .iter_mut()
-            .zip(&mut self.transmittance)
-            .zip(emission)
-        {
-            *l += *t * eps * w;
-            *t *= e;
+        self.apply(&Segment::grey(emission, k, dt));
+    }
+
+    /// Composite a prepared segment behind what the ray has gathered.
+    #[inline(always)]
+    pub fn apply(&mut self, s: &Segment) {
+        for c in 0..3 {
+            self.radiance[c] += self.transmittance[c] * s.radiance[c];
+            self.transmittance[c] *= s.transmittance[c];
         }
     }
 
     /// The largest transmittance over the channels (early termination tests it).
     #[inline]
     pub fn max_transmittance(&self) -> f32 {
-        self.transmittance[0]
-            .max(self.transmittance[1])
-            .max(self.transmittance[2])
+        // Comparisons rather than `f32::max`: one instruction each (T is never NaN).
+        let [a, b, c] = self.transmittance;
+        let m = if a > b { a } else { b };
+        if m > c { m } else { c }
     }
 }
 

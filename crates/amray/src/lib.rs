@@ -18,6 +18,7 @@
 pub mod brick;
 pub mod camera;
 mod error;
+pub mod fast_exp;
 pub mod hierarchy;
 pub mod image;
 pub mod integrator;

@@ -228,7 +228,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     write_image(&args.output, &image, &scene.tone_map)
         .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
-        "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {:.1} Msamples/s, {} samples skipped",
+        "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {} samples ({:.1} Msamples/s), {} skipped",
         args.output.display(),
         scene.image.width,
         scene.image.height,
@@ -237,6 +237,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         stats.seconds,
         renderer.cpu().partition_seconds,
         renderer.cpu().brick_seconds,
+        stats.samples,
         stats.samples as f64 / stats.seconds / 1e6,
         stats.skipped
     );

@@ -58,7 +58,8 @@ pub struct Table {
     space: ValueSpace,
     lo: f32,
     inv_span: f32,
-    entries: Vec<[f32; 4]>,
+    /// A fixed-size array, so that look-ups need no bounds check.
+    entries: Box<[[f32; 4]; TABLE_SIZE]>,
     /// `visible_before[i]` = number of entries before `i` with any ε or κ; answers
     /// "is this range invisible" in O(1).
     visible_before: Vec<u32>,
@@ -96,22 +97,21 @@ impl Optics {
         }
         let span = if hi > lo { hi - lo } else { 1.0 };
         let kappa_unit = c.opacity_scale / domain_length;
-        let entries: Vec<[f32; 4]> = (0..TABLE_SIZE)
-            .map(|i| {
-                let t = i as f64 / (TABLE_SIZE - 1) as f64;
-                let kappa = c.opacity.eval(t) * kappa_unit;
-                let rgb = cmap.eval(t);
-                [
-                    (rgb[0] as f64 * kappa) as f32,
-                    (rgb[1] as f64 * kappa) as f32,
-                    (rgb[2] as f64 * kappa) as f32,
-                    kappa as f32,
-                ]
-            })
-            .collect();
+        let mut entries = Box::new([[0.0f32; 4]; TABLE_SIZE]);
+        for (i, e) in entries.iter_mut().enumerate() {
+            let t = i as f64 / (TABLE_SIZE - 1) as f64;
+            let kappa = c.opacity.eval(t) * kappa_unit;
+            let rgb = cmap.eval(t);
+            *e = [
+                (rgb[0] as f64 * kappa) as f32,
+                (rgb[1] as f64 * kappa) as f32,
+                (rgb[2] as f64 * kappa) as f32,
+                kappa as f32,
+            ];
+        }
         let mut visible_before = Vec::with_capacity(TABLE_SIZE + 1);
         let mut n = 0u32;
-        for e in &entries {
+        for e in entries.iter() {
             visible_before.push(n);
             n += e.iter().any(|&v| v != 0.0) as u32;
         }
@@ -203,7 +203,7 @@ impl Table {
     /// The entries `(ε_R, ε_G, ε_B, κ)`, evenly spaced over the mapped range, for
     /// renderers that evaluate the table elsewhere (the GPU copies it verbatim).
     pub fn entries(&self) -> &[[f32; 4]] {
-        &self.entries
+        &self.entries[..]
     }
 
     /// `(lo, inv_span)`: a value `v` sits at table position
@@ -216,20 +216,19 @@ impl Table {
     /// Continuous table position of `v` (in the table's value space), clamped.
     #[inline]
     fn position(&self, v: f32) -> f32 {
-        let t = ((v - self.lo) * self.inv_span).clamp(0.0, 1.0);
-        // NaN (from NaN data) maps to the table's start rather than poisoning the ray.
-        if t.is_nan() {
-            0.0
-        } else {
-            t * (TABLE_SIZE - 1) as f32
-        }
+        // Comparisons, one instruction each; NaN data fails `t > 0` and maps to the
+        // table's start rather than poisoning the ray.
+        let t = (v - self.lo) * self.inv_span;
+        let t = if t > 0.0 { t } else { 0.0 };
+        (if t < 1.0 { t } else { 1.0 }) * (TABLE_SIZE - 1) as f32
     }
 
     /// `(ε_R, ε_G, ε_B, κ)` of a sample of value `v`.
     #[inline]
     pub fn lookup(&self, v: f32) -> [f32; 4] {
         let x = self.position(v);
-        let i = (x as usize).min(TABLE_SIZE - 2);
+        // i32, not usize: x is in [0, TABLE_SIZE - 1], and f32 → u64 costs more on x86.
+        let i = (x as i32).min(TABLE_SIZE as i32 - 2) as usize;
         let f = x - i as f32;
         let (a, b) = (self.entries[i], self.entries[i + 1]);
         // Written out: `array::map` is not reliably inlined in this hot path.

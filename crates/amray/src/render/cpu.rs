@@ -10,13 +10,15 @@ use rayon::prelude::*;
 use super::{Interpolation, RenderOptions, RenderStats};
 use crate::brick::{Bricks, MACRO_SHIFT};
 use crate::camera::Frame;
-use crate::integrator::RayState;
+use crate::integrator::{RayState, Segment};
 use crate::optics::physical::PhysicalOptics;
 use crate::optics::{Optics, Table};
 use crate::partition::Partition;
 use crate::{Centering, Error, Image, Result};
 
 const TILE: u32 = 16;
+/// Samples prepared together along a ray (see `Path::run`).
+const BATCH: usize = 4;
 
 /// What a render draws: the partition, one field's bricks and the optics (yt's render
 /// source), plus which macrocells of each brick the optics make invisible.
@@ -341,9 +343,9 @@ fn ceil_count(x: f64) -> u64 {
     (n + u64::from((n as f64) < x)).max(1)
 }
 
-/// How a sample at brick coordinate `c` changes the ray.
+/// What a sample does to a ray over length `dt`, given where it was located.
 trait Shade {
-    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32);
+    fn segment<R: Reconstruct>(&self, rec: &R, at: &R::At, dt: f32) -> Segment;
 }
 
 /// Projection: emission equals the value, no absorption.
@@ -351,11 +353,8 @@ struct EmitOnly;
 
 impl Shade for EmitOnly {
     #[inline(always)]
-    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
-        let v = rec.sample(c);
-        for c in 0..3 {
-            ray.radiance[c] += ray.transmittance[c] * v * dt;
-        }
+    fn segment<R: Reconstruct>(&self, rec: &R, at: &R::At, dt: f32) -> Segment {
+        Segment::emission_only(rec.fetch(rec.values(), at), dt)
     }
 }
 
@@ -364,9 +363,9 @@ struct Grey<'a>(&'a Table);
 
 impl Shade for Grey<'_> {
     #[inline(always)]
-    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
-        let e = self.0.lookup(rec.sample(c));
-        ray.segment_grey([e[0], e[1], e[2]], e[3], dt);
+    fn segment<R: Reconstruct>(&self, rec: &R, at: &R::At, dt: f32) -> Segment {
+        let e = self.0.lookup(rec.fetch(rec.values(), at));
+        Segment::grey([e[0], e[1], e[2]], e[3], dt)
     }
 }
 
@@ -379,23 +378,28 @@ struct Physical<'a> {
 
 impl Shade for Physical<'_> {
     #[inline(always)]
-    fn shade<R: Reconstruct>(&self, ray: &mut RayState, rec: &R, c: [f32; 3], dt: f32) {
-        let rho = rec.sample(c);
-        let log_t = rec.sample_from(self.temperature, c);
-        ray.segment(&self.optics.eval(log_t, rho), dt);
+    fn segment<R: Reconstruct>(&self, rec: &R, at: &R::At, dt: f32) -> Segment {
+        let rho = rec.fetch(rec.values(), at);
+        let log_t = rec.fetch(self.temperature, at);
+        Segment::exact(&self.optics.eval(log_t, rho), dt)
     }
 }
 
-/// How a value is reconstructed at a brick coordinate (0 = the first sample).
+/// How a value is reconstructed at a brick coordinate (0 = the first sample): first
+/// located (indices and weights, computed once per sample), then fetched from one or
+/// more arrays laid out as the brick.
 trait Reconstruct {
-    /// `corner(c)` is `floor(c + BIAS)` per axis inside the brick (clamped outside).
+    /// A located sample.
+    type At: Copy;
+    /// `corner` is `floor(c + BIAS)` per axis inside the brick (clamped outside).
     const BIAS: f32;
-    /// The lowest sample index the look-up at `c` reads.
-    fn corner(&self, c: [f32; 3]) -> [usize; 3];
-    /// The value at `c` of another array laid out as this brick's.
-    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32;
-    /// The value at `c`.
-    fn sample(&self, c: [f32; 3]) -> f32;
+    fn locate(&self, c: [f32; 3]) -> Self::At;
+    /// The lowest sample index per axis the look-up reads (for macrocell tests).
+    fn corner(at: &Self::At) -> [usize; 3];
+    /// The reconstructed value of `values` (laid out as this brick) at `at`.
+    fn fetch(&self, values: &[f32], at: &Self::At) -> f32;
+    /// The brick's own values.
+    fn values(&self) -> &[f32];
 }
 
 /// Per-axis limits of a brick, precomputed once per block visit.
@@ -411,10 +415,30 @@ impl Extent {
         Extent {
             sy: dims[0],
             sz: dims[0] * dims[1],
-            max_c: dims.map(|n| (n - 1) as f32),
-            max_i: dims.map(|n| n as i32 - 1),
+            max_c: [0, 1, 2].map(|a| (dims[a] - 1) as f32),
+            max_i: [0, 1, 2].map(|a| dims[a] as i32 - 1),
         }
     }
+}
+
+/// `v` limited to `[0, hi]`, NaN to 0. Written with comparisons, which compile to
+/// one `maxss`/`minss` each; `f32::clamp` asserts its bounds and `f32::max` fixes up
+/// NaN operands, several instructions per axis per sample.
+#[inline(always)]
+fn limit(v: f32, hi: f32) -> f32 {
+    let v = if v > 0.0 { v } else { 0.0 };
+    if v < hi { v } else { hi }
+}
+
+/// `floor(v)` of a value [`limit`]ed to `[0, hi]` with `hi < 2^31`.
+#[inline(always)]
+fn floor_limited(v: f32) -> i32 {
+    debug_assert!((0.0..2_147_483_520.0).contains(&v), "{v}");
+    // SAFETY: `v` comes from `limit`, so it is finite, ≥ 0 and at most the brick's
+    // largest coordinate (< 2^31): in range for i32, as `to_int_unchecked` requires.
+    // The checked `as i32` adds a NaN and two range tests per axis per sample
+    // (measured: about 15 of the loop's instructions per sample).
+    unsafe { v.to_int_unchecked::<i32>() }
 }
 
 /// The value of the nearest sample (exact for cell-centred piecewise-constant data).
@@ -432,28 +456,44 @@ impl<'a> Nearest<'a> {
     }
 }
 
+/// A nearest look-up: the sample's index and its corner.
+#[derive(Clone, Copy)]
+struct NearestAt {
+    index: usize,
+    q: [usize; 3],
+}
+
 impl Reconstruct for Nearest<'_> {
+    type At = NearestAt;
     const BIAS: f32 = 0.5;
 
     #[inline(always)]
-    fn corner(&self, c: [f32; 3]) -> [usize; 3] {
+    fn locate(&self, c: [f32; 3]) -> NearestAt {
         let m = &self.e.max_c;
-        [
-            ((c[0] + 0.5).clamp(0.0, m[0]) as i32) as usize,
-            ((c[1] + 0.5).clamp(0.0, m[1]) as i32) as usize,
-            ((c[2] + 0.5).clamp(0.0, m[2]) as i32) as usize,
-        ]
+        let q = [
+            floor_limited(limit(c[0] + 0.5, m[0])) as usize,
+            floor_limited(limit(c[1] + 0.5, m[1])) as usize,
+            floor_limited(limit(c[2] + 0.5, m[2])) as usize,
+        ];
+        NearestAt {
+            index: q[0] + self.e.sy * q[1] + self.e.sz * q[2],
+            q,
+        }
     }
 
     #[inline(always)]
-    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32 {
-        let [i, j, k] = self.corner(c);
-        values[i + self.e.sy * j + self.e.sz * k]
+    fn corner(at: &NearestAt) -> [usize; 3] {
+        at.q
     }
 
     #[inline(always)]
-    fn sample(&self, c: [f32; 3]) -> f32 {
-        self.sample_from(self.values, c)
+    fn fetch(&self, values: &[f32], at: &NearestAt) -> f32 {
+        values[at.index]
+    }
+
+    #[inline(always)]
+    fn values(&self) -> &[f32] {
+        self.values
     }
 }
 
@@ -475,7 +515,7 @@ impl<'a> Trilinear<'a> {
             if dims[1] > 1 { e.sy } else { 0 },
             if dims[2] > 1 { e.sz } else { 0 },
         ];
-        let corner = e.max_i.map(|m| (m - 1).max(0));
+        let corner = [0, 1, 2].map(|a| (e.max_i[a] - 1).max(0));
         Trilinear {
             values,
             e,
@@ -486,43 +526,57 @@ impl<'a> Trilinear<'a> {
 
     #[inline(always)]
     fn axis(&self, c: f32, a: usize) -> (usize, f32) {
-        let v = c.clamp(0.0, self.e.max_c[a]);
-        let i = (v as i32).min(self.corner[a]);
+        let v = limit(c, self.e.max_c[a]);
+        let i = floor_limited(v).min(self.corner[a]);
         (i as usize, v - i as f32)
     }
 }
 
+/// A trilinear look-up: the lower corner, its index and the weights.
+#[derive(Clone, Copy)]
+struct TrilinearAt {
+    base: usize,
+    f: [f32; 3],
+    q: [usize; 3],
+}
+
 impl Reconstruct for Trilinear<'_> {
+    type At = TrilinearAt;
     const BIAS: f32 = 0.0;
 
     #[inline(always)]
-    fn corner(&self, c: [f32; 3]) -> [usize; 3] {
-        [
-            self.axis(c[0], 0).0,
-            self.axis(c[1], 1).0,
-            self.axis(c[2], 2).0,
-        ]
-    }
-
-    #[inline(always)]
-    fn sample(&self, c: [f32; 3]) -> f32 {
-        self.sample_from(self.values, c)
-    }
-
-    #[inline(always)]
-    fn sample_from(&self, values: &[f32], c: [f32; 3]) -> f32 {
+    fn locate(&self, c: [f32; 3]) -> TrilinearAt {
         let (i, fx) = self.axis(c[0], 0);
         let (j, fy) = self.axis(c[1], 1);
         let (k, fz) = self.axis(c[2], 2);
+        TrilinearAt {
+            base: i + self.e.sy * j + self.e.sz * k,
+            f: [fx, fy, fz],
+            q: [i, j, k],
+        }
+    }
+
+    #[inline(always)]
+    fn corner(at: &TrilinearAt) -> [usize; 3] {
+        at.q
+    }
+
+    #[inline(always)]
+    fn fetch(&self, values: &[f32], at: &TrilinearAt) -> f32 {
         let [sx, sy, sz] = self.step;
-        let base = i + self.e.sy * j + self.e.sz * k;
-        let v = &values[base..];
+        let [fx, fy, fz] = at.f;
+        let v = &values[at.base..];
         let lerp = |a: f32, b: f32, f: f32| a + f * (b - a);
         let x00 = lerp(v[0], v[sx], fx);
         let x10 = lerp(v[sy], v[sy + sx], fx);
         let x01 = lerp(v[sz], v[sz + sx], fx);
         let x11 = lerp(v[sz + sy], v[sz + sy + sx], fx);
         lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
+    }
+
+    #[inline(always)]
+    fn values(&self) -> &[f32] {
+        self.values
     }
 }
 
@@ -551,32 +605,62 @@ impl Path {
     ) -> (u64, u64) {
         let (mut taken, mut skipped) = (0, 0);
         let full = self.n - 1;
-        let mut i = 0;
-        while i < full {
+        let at = |i: u64| {
             let f = i as f32;
-            let c = [
+            [
                 self.start[0] + f * self.step[0],
                 self.start[1] + f * self.step[1],
                 self.start[2] + f * self.step[2],
-            ];
-            if let Some(m) = skip.invisible_cell(rec.corner(c)) {
+            ]
+        };
+        let mut i = 0;
+        while i < full {
+            let c = at(i);
+            let here = rec.locate(c);
+            if let Some(m) = skip.invisible_cell(R::corner(&here)) {
                 let jump = (1 + skip.run_length(c, m, R::BIAS, self.step)).min(full - i);
                 skipped += jump;
                 i += jump;
                 continue;
             }
-            shade.shade(ray, rec, c, self.h);
+            // Four visible samples are prepared together: their look-ups, tables and
+            // exponentials are independent, so the CPU overlaps them, and only the
+            // compositing runs in order. The image is the same as one at a time.
+            if i + BATCH as u64 <= full {
+                let mut ats = [here; BATCH];
+                let mut visible = true;
+                for (l, a) in ats.iter_mut().enumerate().skip(1) {
+                    *a = rec.locate(at(i + l as u64));
+                    visible &= skip.invisible_cell(R::corner(a)).is_none();
+                }
+                if visible {
+                    let mut segs = [Segment::NONE; BATCH];
+                    for (s, a) in segs.iter_mut().zip(&ats) {
+                        *s = shade.segment(rec, a, self.h);
+                    }
+                    for s in &segs {
+                        ray.apply(s);
+                        taken += 1;
+                        if ray.max_transmittance() < stop_below {
+                            return (taken, skipped);
+                        }
+                    }
+                    i += BATCH as u64;
+                    continue;
+                }
+            }
+            ray.apply(&shade.segment(rec, &here, self.h));
             taken += 1;
             if ray.max_transmittance() < stop_below {
                 return (taken, skipped);
             }
             i += 1;
         }
-        let c = self.last_mid;
-        if skip.invisible_cell(rec.corner(c)).is_some() {
+        let last = rec.locate(self.last_mid);
+        if skip.invisible_cell(R::corner(&last)).is_some() {
             skipped += 1;
         } else {
-            shade.shade(ray, rec, c, self.last_dt);
+            ray.apply(&shade.segment(rec, &last, self.last_dt));
             taken += 1;
         }
         (taken, skipped)
@@ -596,7 +680,12 @@ impl Skip<'_> {
         if self.invisible.is_empty() {
             return None;
         }
-        let m = q.map(|v| v >> MACRO_SHIFT);
+        // Written out: `array::map` is not reliably inlined in this hot path.
+        let m = [
+            q[0] >> MACRO_SHIFT,
+            q[1] >> MACRO_SHIFT,
+            q[2] >> MACRO_SHIFT,
+        ];
         self.invisible[m[0] + self.dims[0] * (m[1] + self.dims[1] * m[2])].then_some(m)
     }
 
