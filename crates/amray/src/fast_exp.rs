@@ -26,9 +26,42 @@ pub fn exp_neg(x: f32) -> f32 {
     if x < 87.0 { p * scale } else { 0.0 }
 }
 
+/// [`exp_neg`] of four values at once, written lane by lane so that the compiler
+/// keeps the lanes in one SIMD register (the per-channel extinction of the physical
+/// model needs three exponentials per sample).
+#[inline(always)]
+pub fn exp_neg4(x: [f32; 4]) -> [f32; 4] {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let mut out = [0.0; 4];
+    for l in 0..4 {
+        let xl = if x[l] < 87.0 { x[l] } else { 87.0 };
+        let n = (xl * std::f32::consts::LOG2_E + 0.5) as i32;
+        let r = (xl - n as f32 * LN2_HI) - n as f32 * LN2_LO;
+        let t = -r;
+        let p = 1.0
+            + t * (1.0
+                + t * (0.5
+                    + t * (1.0 / 6.0
+                        + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
+        let scale = f32::from_bits(((127 - n) as u32) << 23);
+        out[l] = if xl < 87.0 { p * scale } else { 0.0 };
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn four_lanes_equal_one_at_a_time() {
+        for i in 0..100_000 {
+            let x = [0, 1, 2, 3].map(|l| (i * 4 + l) as f32 * 2.3e-4);
+            assert_eq!(exp_neg4(x), x.map(exp_neg));
+        }
+        assert_eq!(exp_neg4([0.0, 90.0, f32::INFINITY, 1.0])[..3], [1.0, 0.0, 0.0]);
+    }
 
     #[test]
     fn matches_libm_to_a_few_ulps() {

@@ -2,7 +2,7 @@
 //! ray, three radiance and three transmittance channels, advanced segment by segment
 //! with the exact solution for constant ε and κ over the segment.
 
-use crate::fast_exp::exp_neg;
+use crate::fast_exp::{exp_neg, exp_neg4};
 use crate::optics::Sample;
 
 /// `(1 − e^{−τ})/κ` given `e = e^{−τ}`, `τ = κ Δ`: the weight of the emission over the
@@ -38,13 +38,13 @@ impl Segment {
     /// Constant emission and extinction per channel over length `dt`.
     #[inline(always)]
     pub fn exact(s: &Sample, dt: f32) -> Segment {
+        let k = s.extinction;
+        let tau = [k[0] * dt, k[1] * dt, k[2] * dt, 0.0];
+        let e = exp_neg4(tau);
         let mut out = Segment::NONE;
         for c in 0..3 {
-            let k = s.extinction[c];
-            let tau = k * dt;
-            let e = exp_neg(tau);
-            out.radiance[c] = s.emission[c] * emitted(e, k, tau, dt);
-            out.transmittance[c] = e;
+            out.radiance[c] = s.emission[c] * emitted(e[c], k[c], tau[c], dt);
+            out.transmittance[c] = e[c];
         }
         out
     }

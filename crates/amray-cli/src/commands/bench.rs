@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use amray::camera::Camera;
+use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::partition::Partition;
 use amray::render::{CpuRenderer, RenderOptions};
@@ -65,6 +66,22 @@ struct PresetResult {
     fps: f64,
     msamples_per_s: f64,
     samples_per_frame: u64,
+    /// The physical transfer function on the same view, same frames.
+    physical_fps: f64,
+    physical_msamples_per_s: f64,
+    /// Time per sample of the physical model over that of the colormap (issue 4 asks
+    /// for at most 1.5).
+    physical_cost_ratio: f64,
+}
+
+/// The physical model for the speed comparison: the default filters and table, with
+/// absorption strong enough that dense gas is opaque, as in the demo.
+pub fn bench_physical_tf() -> TransferFunction {
+    TransferFunction::Physical(PhysicalTf {
+        emission_scale: 1.0,
+        absorption_scale: 2.0e4,
+        ..PhysicalTf::default()
+    })
 }
 
 /// The benchmark's transfer function: log density through inferno, with a partial
@@ -109,6 +126,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 r.fps,
                 r.msamples_per_s,
                 r.samples_per_frame as f64 / 1e6
+            );
+            println!(
+                "{:<6} physical TF: {:>6.2} fps {:>7.1} Msamples/s, {:.2}x the colormap's time per sample",
+                "", r.physical_fps, r.physical_msamples_per_s, r.physical_cost_ratio
             );
         }
         results.push(r);
@@ -156,15 +177,37 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     let renderer = CpuRenderer::new(&h, "density")?;
     let optics = renderer.optics(&bench_tf())?;
     let camera = Camera::overview(h.geometry(), 40.0);
-    renderer.render(&camera, args.width, args.height, &optics, opts)?;
-    let mut seconds = 0.0;
-    let mut samples = 0;
-    for _ in 0..args.frames {
-        let (_, stats) = renderer.render(&camera, args.width, args.height, &optics, opts)?;
-        seconds += stats.seconds;
-        samples += stats.samples;
-    }
+    let time_frames = |optics: &amray::optics::Optics,
+                       opts: &RenderOptions,
+                       frames: u32|
+     -> Result<(f64, u64)> {
+        renderer.render(&camera, args.width, args.height, optics, opts)?;
+        let mut seconds = 0.0;
+        let mut samples = 0;
+        for _ in 0..frames {
+            let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
+            seconds += stats.seconds;
+            samples += stats.samples;
+        }
+        Ok((seconds, samples))
+    };
+    let (seconds, samples) = time_frames(&optics, opts, args.frames)?;
+    let physical = renderer.optics(&bench_physical_tf())?;
+    let (p_seconds, p_samples) = time_frames(&physical, opts, args.frames)?;
+    // The cost per sample is compared without early termination, so that both transfer
+    // functions take exactly the same samples (the same blocks, runs and remainders).
+    let all = RenderOptions {
+        termination: 1.0,
+        ..opts.clone()
+    };
+    let (c_all, n_all) = time_frames(&optics, &all, 1)?;
+    let (p_all, pn_all) = time_frames(&physical, &all, 1)?;
+    debug_assert_eq!(n_all, pn_all);
+    let cost_ratio = (p_all / pn_all.max(1) as f64) / (c_all / n_all.max(1) as f64);
     Ok(PresetResult {
+        physical_fps: args.frames as f64 / p_seconds,
+        physical_msamples_per_s: p_samples as f64 / p_seconds / 1e6,
+        physical_cost_ratio: cost_ratio,
         preset: preset.name(),
         patches: h.num_patches(),
         cells: h.levels().iter().map(|l| l.num_cells()).sum(),

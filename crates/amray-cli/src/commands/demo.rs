@@ -1,6 +1,8 @@
 //! `amray demo`: the main job on the built-in dataset — the `data2` first-star preset
-//! rendered to `demo.png` with a three-quarter view and a log-density colormap — printing
-//! what it did and how long each stage took. It also writes `demo.toml`, the scene that
+//! rendered to `demo.png` from a three-quarter view with the paper's physical model (the
+//! hot ionised bubble glows blue-white through its blackbody colour, cold dense gas
+//! absorbs and reddens what lies behind it) — printing what it did and how long each
+//! stage took. It also writes `demo.toml`, the scene that
 //! reproduces the image with `amray render --scene demo.toml -o demo.png`.
 
 use std::path::PathBuf;
@@ -10,7 +12,8 @@ use clap::Args;
 
 use amray::camera::Camera;
 use amray::image::{ToneMap, write_image};
-use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
+use amray::optics::TransferFunction;
+use amray::optics::physical::PhysicalTf;
 use amray::render::{CpuRenderer, RenderOptions};
 use amray::scene::{DataSource, ImageSize, Scene};
 use amray::synth::{Preset, SynthOptions};
@@ -34,17 +37,15 @@ pub struct DemoArgs {
     height: u32,
 }
 
-/// The demo's transfer function: log density through inferno, transparent thin gas,
-/// glowing filaments and an opaque halo core.
+/// The demo's transfer function: the physical model with the default R, V, B filters.
+/// The reference density is the halo's peak, about 10^5 times the mean, so the
+/// absorption scale is large: a domain-wide slab of mean-density gas has an optical
+/// depth of about 0.1 in B, a filament (10^2 times the mean) is opaque.
 pub fn demo_tf() -> TransferFunction {
-    TransferFunction::Colormap(ColormapTf {
-        colormap: "inferno".into(),
-        scale: Scale::Log,
-        range: None,
-        opacity: Opacity::Linear {
-            points: vec![[0.0, 0.0], [0.3, 0.0], [0.55, 0.15], [0.8, 0.6], [1.0, 1.0]],
-        },
-        opacity_scale: 6.0,
+    TransferFunction::Physical(PhysicalTf {
+        emission_scale: 1.0,
+        absorption_scale: 2.0e4,
+        ..PhysicalTf::default()
     })
 }
 
@@ -65,7 +66,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         cells,
         t.elapsed().as_secs_f64()
     );
-    let scene = Scene {
+    let mut scene = Scene {
         data: DataSource {
             path: None,
             synth: Some(preset.name().into()),
@@ -103,8 +104,11 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         },
     )?;
     bar.finish_and_clear();
+    // The radiance scale follows from the physical units; expose so that the brightest
+    // half percent of pixels saturate, and keep the exposure in the scene file.
+    scene.tone_map.exposure = ToneMap::auto_exposure(&image, 99.5);
     println!(
-        "rendered {}x{} (log density, inferno, step {} dx) in {:.2} s: {:.1} M samples, {:.1} Msamples/s",
+        "rendered {}x{} (physical model: blackbody R,V,B + Rayleigh absorption, step {} dx) in {:.2} s: {:.1} M samples, {:.1} Msamples/s",
         scene.image.width,
         scene.image.height,
         scene.render.step,
