@@ -8,7 +8,11 @@
 //   f32 from `start` by `step`, the exact last interval at `last_mid` over `last_dt`;
 // - the same reconstruction (nearest or trilinear, ghost layer in the brick), the same
 //   table look-up, the same exact emission–absorption segment, early termination and
-//   macrocell skipping.
+//   macrocell skipping;
+// - for the physical model, density and log10 T fetched with one located stencil,
+//   `PhysicalOptics::eval` (colour table as `ColourTable::lookup`) and `Segment::exact`
+//   per channel with `fast_exp::exp_neg`'s formula (so the images agree bit for bit
+//   where the compiler contracts nothing).
 //
 // `real` is f64 where the adapter has SHADER_F64 and f32 elsewhere (the host replaces
 // the `alias` line). The CPU does ray setup and traversal in f64: with f64 here, rays
@@ -42,7 +46,8 @@ struct Params {
     perspective: u32,
     // 1: nearest sampling (cell-centred data), 0: trilinear.
     nearest: u32,
-    // 0: projection (ε = v, κ = 0), 1: colormap table (grey κ).
+    // 0: projection (ε = v, κ = 0), 1: colormap table (grey κ), 2: the physical model
+    // (density from `data*`, log10 T from `temp*`, colour table, per-channel κ).
     optics: u32,
     // 1: prune invisible subtrees and skip invisible macrocells.
     skip: u32,
@@ -61,6 +66,16 @@ struct Params {
     // Entries in the table (at least 2).
     table_len: u32,
     _pad: u32,
+    // The physical model (`PhysicalOptics`): ε per unit density, κ per unit density per
+    // channel, the density clamp, and the colour table's mapping (`ColourTable::mapping`).
+    emission_per_density: f32,
+    extinction_r: f32,
+    extinction_g: f32,
+    extinction_b: f32,
+    density_limit: f32,
+    colour_lo: f32,
+    colour_inv_step: f32,
+    colour_last: f32,
 };
 
 @group(0) @binding(0) var<uniform> fr: FrameReals;
@@ -69,7 +84,8 @@ struct Params {
 @group(0) @binding(2) var<storage, read> planes: array<real>;
 // Nodes (4 words each) then block records (16 words each).
 @group(0) @binding(3) var<storage, read> words: array<u32>;
-// Per transfer function: table (table_len × (ε_R, ε_G, ε_B, κ) as f32 bits), node pruning
+// Per transfer function: table (table_len × (ε_R, ε_G, ε_B, κ) as f32 bits; for the
+// physical model the colour table, (F̂_R, F̂_G, F̂_B, 0)), node pruning
 // flags, macrocell invisibility flags.
 @group(0) @binding(4) var<storage, read> tf: array<u32>;
 // Per pixel: radiance RGB then transmittance RGB.
@@ -80,6 +96,11 @@ struct Params {
 @group(0) @binding(8) var<storage, read> data1: array<f32>;
 @group(0) @binding(9) var<storage, read> data2: array<f32>;
 @group(0) @binding(10) var<storage, read> data3: array<f32>;
+// The second field of the physical model (log10 T), laid out exactly as `data*`.
+@group(0) @binding(11) var<storage, read> temp0: array<f32>;
+@group(0) @binding(12) var<storage, read> temp1: array<f32>;
+@group(0) @binding(13) var<storage, read> temp2: array<f32>;
+@group(0) @binding(14) var<storage, read> temp3: array<f32>;
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;
@@ -99,6 +120,23 @@ fn load(chunk: u32, i: u32) -> f32 {
         case 2u: { return data2[i]; }
         default: { return data3[i]; }
     }
+}
+
+fn load_temp(chunk: u32, i: u32) -> f32 {
+    switch chunk {
+        case 0u: { return temp0[i]; }
+        case 1u: { return temp1[i]; }
+        case 2u: { return temp2[i]; }
+        default: { return temp3[i]; }
+    }
+}
+
+// From the primary field (`data*`) or the second one (`temp*`).
+fn load_field(second: bool, chunk: u32, i: u32) -> f32 {
+    if (second) {
+        return load_temp(chunk, i);
+    }
+    return load(chunk, i);
 }
 
 struct Ray {
@@ -143,10 +181,143 @@ fn lookup(v: f32) -> vec4<f32> {
     return a + f * (b - a);
 }
 
-// `RayState::segment_grey` (and the projection's pure emission).
-fn shade(ray: ptr<function, Ray>, v: f32, dt: f32) {
+// The lowest sample a look-up at brick coordinate `c` reads (as `Reconstruct::corner`).
+fn corner(b: Brick, c: vec3<f32>) -> vec3<u32> {
+    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
+    if (params.nearest == 1u) {
+        return vec3<u32>(vec3<i32>(clamp(c + vec3<f32>(0.5), vec3<f32>(0.0), max_c)));
+    }
+    let lim = vec3<i32>(max(vec3<i32>(b.dims) - vec3<i32>(2), vec3<i32>(0)));
+    let v = clamp(c, vec3<f32>(0.0), max_c);
+    return vec3<u32>(min(vec3<i32>(v), lim));
+}
+
+// A located sample (`Reconstruct::locate`): the first element read, the offsets of the
+// neighbours along each axis, and the trilinear weights. Located once, fetched from
+// both fields of the physical model.
+struct At {
+    chunk: u32,
+    base: u32,
+    ox: u32,
+    oy: u32,
+    oz: u32,
+    f: vec3<f32>,
+};
+
+fn locate(b: Brick, c: vec3<f32>) -> At {
+    let sy = b.dims.x;
+    let sz = b.dims.x * b.dims.y;
+    var at: At;
+    at.chunk = b.chunk;
+    let q = corner(b, c);
+    at.base = b.offset + q.x + sy * q.y + sz * q.z;
+    if (params.nearest == 1u) {
+        at.ox = 0u;
+        at.oy = 0u;
+        at.oz = 0u;
+        at.f = vec3<f32>(0.0);
+        return at;
+    }
+    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
+    let v = clamp(c, vec3<f32>(0.0), max_c);
+    at.f = v - vec3<f32>(q);
+    at.ox = select(0u, 1u, b.dims.x > 1u);
+    at.oy = select(0u, sy, b.dims.y > 1u);
+    at.oz = select(0u, sz, b.dims.z > 1u);
+    return at;
+}
+
+// `Reconstruct::fetch`: nearest or trilinear, from the primary or the second field.
+fn fetch(second: bool, at: At) -> f32 {
+    let ch = at.chunk;
+    let base = at.base;
+    if (params.nearest == 1u) {
+        return load_field(second, ch, base);
+    }
+    let ox = at.ox;
+    let oy = at.oy;
+    let oz = at.oz;
+    let f = at.f;
+    let v000 = load_field(second, ch, base);
+    let v100 = load_field(second, ch, base + ox);
+    let v010 = load_field(second, ch, base + oy);
+    let v110 = load_field(second, ch, base + oy + ox);
+    let v001 = load_field(second, ch, base + oz);
+    let v101 = load_field(second, ch, base + oz + ox);
+    let v011 = load_field(second, ch, base + oz + oy);
+    let v111 = load_field(second, ch, base + oz + oy + ox);
+    let x00 = v000 + f.x * (v100 - v000);
+    let x10 = v010 + f.x * (v110 - v010);
+    let x01 = v001 + f.x * (v101 - v001);
+    let x11 = v011 + f.x * (v111 - v011);
+    let y0 = x00 + f.y * (x10 - x00);
+    let y1 = x01 + f.y * (x11 - x01);
+    return y0 + f.z * (y1 - y0);
+}
+
+// `fast_exp::exp_neg`: e^{-x} for x >= 0 (Cody–Waite reduction, degree-6 series).
+fn exp_neg(x_in: f32) -> f32 {
+    let LN2_HI = 0.69314575;
+    let LN2_LO = 1.4286068e-6;
+    let x = select(87.0, x_in, x_in < 87.0);
+    let n = i32(x * 1.4426950408889634 + 0.5);
+    let nf = f32(n);
+    let r = (x - nf * LN2_HI) - nf * LN2_LO;
+    let t = -r;
+    let p = 1.0
+        + t * (1.0
+            + t * (0.5
+                + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
+    let scale = bitcast<f32>(u32(127 - n) << 23u);
+    return select(0.0, p * scale, x < 87.0);
+}
+
+// `integrator::emitted`: (1 − e)/κ, or its series below τ = 0.01.
+fn emitted(e: f32, k: f32, tau: f32, dt: f32) -> f32 {
+    if (tau > 0.01) {
+        return (1.0 - e) / k;
+    }
+    return dt * (1.0 - tau * (0.5 - tau * (1.0 / 6.0)));
+}
+
+// `ColourTable::lookup`: position clamped to [0, last] (NaN → 0), linear between entries.
+fn colour_lookup(log10_t: f32) -> vec3<f32> {
+    var x = (log10_t - params.colour_lo) * params.colour_inv_step;
+    x = select(0.0, x, x > 0.0);
+    x = min(x, params.colour_last);
+    let i = min(u32(x), params.table_len - 2u);
+    let f = x - f32(i);
+    let a = table_entry(i).xyz;
+    let b = table_entry(i + 1u).xyz;
+    return a + f * (b - a);
+}
+
+// The sample at brick coordinate `c` over length `dt`: `RayState::segment_grey` (and the
+// projection's pure emission), or for the physical model `PhysicalOptics::eval` and
+// `Segment::exact` per channel.
+fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
+    let at = locate(b, c);
+    let v = fetch(false, at);
     if (params.optics == 0u) {
         (*ray).radiance += (*ray).transmittance * v * dt;
+        return;
+    }
+    if (params.optics == 2u) {
+        // NaN and negative densities count as 0.
+        let rho = min(select(0.0, v, v > 0.0), params.density_limit);
+        let colour = colour_lookup(fetch(true, at));
+        let e = rho * params.emission_per_density;
+        let emission = colour * e;
+        let k = vec3<f32>(params.extinction_r, params.extinction_g, params.extinction_b) * rho;
+        let tau = k * dt;
+        let ex = vec3<f32>(exp_neg(tau.x), exp_neg(tau.y), exp_neg(tau.z));
+        let w = vec3<f32>(
+            emitted(ex.x, k.x, tau.x, dt),
+            emitted(ex.y, k.y, tau.y, dt),
+            emitted(ex.z, k.z, tau.z, dt),
+        );
+        (*ray).radiance += (*ray).transmittance * (emission * w);
+        (*ray).transmittance *= ex;
         return;
     }
     let e = lookup(v);
@@ -161,50 +332,6 @@ fn shade(ray: ptr<function, Ray>, v: f32, dt: f32) {
     }
     (*ray).radiance += (*ray).transmittance * e.xyz * w;
     (*ray).transmittance *= ex;
-}
-
-// The lowest sample a look-up at brick coordinate `c` reads (as `Reconstruct::corner`).
-fn corner(b: Brick, c: vec3<f32>) -> vec3<u32> {
-    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
-    if (params.nearest == 1u) {
-        return vec3<u32>(vec3<i32>(clamp(c + vec3<f32>(0.5), vec3<f32>(0.0), max_c)));
-    }
-    let lim = vec3<i32>(max(vec3<i32>(b.dims) - vec3<i32>(2), vec3<i32>(0)));
-    let v = clamp(c, vec3<f32>(0.0), max_c);
-    return vec3<u32>(min(vec3<i32>(v), lim));
-}
-
-fn sample(b: Brick, c: vec3<f32>) -> f32 {
-    let sy = b.dims.x;
-    let sz = b.dims.x * b.dims.y;
-    if (params.nearest == 1u) {
-        let q = corner(b, c);
-        return load(b.chunk, b.offset + q.x + sy * q.y + sz * q.z);
-    }
-    let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
-    let v = clamp(c, vec3<f32>(0.0), max_c);
-    let q = corner(b, c);
-    let f = v - vec3<f32>(q);
-    let ox = select(0u, 1u, b.dims.x > 1u);
-    let oy = select(0u, sy, b.dims.y > 1u);
-    let oz = select(0u, sz, b.dims.z > 1u);
-    let base = b.offset + q.x + sy * q.y + sz * q.z;
-    let ch = b.chunk;
-    let v000 = load(ch, base);
-    let v100 = load(ch, base + ox);
-    let v010 = load(ch, base + oy);
-    let v110 = load(ch, base + oy + ox);
-    let v001 = load(ch, base + oz);
-    let v101 = load(ch, base + oz + ox);
-    let v011 = load(ch, base + oz + oy);
-    let v111 = load(ch, base + oz + oy + ox);
-    let x00 = v000 + f.x * (v100 - v000);
-    let x10 = v010 + f.x * (v110 - v010);
-    let x01 = v001 + f.x * (v101 - v001);
-    let x11 = v011 + f.x * (v111 - v011);
-    let y0 = x00 + f.y * (x10 - x00);
-    let y1 = x01 + f.y * (x11 - x01);
-    return y0 + f.z * (y1 - y0);
 }
 
 fn invisible(b: Brick, q: vec3<u32>) -> bool {
@@ -268,7 +395,7 @@ fn march(
             (*counters).skipped += 1u;
             continue;
         }
-        shade(ray, sample(b, c), hf);
+        shade(ray, b, c, hf);
         (*counters).taken += 1u;
         if (max_t(*ray) < params.stop_below) {
             return;
@@ -277,7 +404,7 @@ fn march(
     if (invisible(b, corner(b, last_mid))) {
         (*counters).skipped += 1u;
     } else {
-        shade(ray, sample(b, last_mid), last_dt);
+        shade(ray, b, last_mid, last_dt);
         (*counters).taken += 1u;
     }
 }

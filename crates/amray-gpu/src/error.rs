@@ -61,7 +61,8 @@ pub enum Error {
         /// The largest supported value.
         max: u64,
     },
-    /// Optics the shader does not evaluate yet.
+    /// Optics the shader does not evaluate (none of today's: projection, colormap
+    /// tables and the physical model all render; kept for optics added later).
     #[error("the GPU renderer does not support these optics yet: {what}")]
     UnsupportedOptics {
         /// The optics, abbreviated.

@@ -193,21 +193,22 @@ impl TfWords {
         optics: &Optics,
         layout: &Layout,
     ) -> Result<TfWords> {
-        // The wildcard is unreachable today; it keeps this crate building when a new
-        // kind of optics (the physical model, in progress) is added to the library, and
-        // makes such optics a clear error here until the shader learns them.
-        #[allow(unreachable_patterns)]
-        let (entries, table_lo, table_inv_span): (&[[f32; 4]], f32, f32) = match optics {
-            Optics::Projection => (&[[0.0; 4]; 2], 0.0, 0.0),
+        let (entries, table_lo, table_inv_span): (Vec<[f32; 4]>, f32, f32) = match optics {
+            Optics::Projection => (vec![[0.0; 4]; 2], 0.0, 0.0),
             Optics::Table(t) => {
                 let (lo, inv) = t.mapping();
-                (t.entries(), lo, inv)
+                (t.entries().to_vec(), lo, inv)
             }
-            _ => {
-                return Err(Error::UnsupportedOptics {
-                    what: format!("{optics:?}").chars().take(60).collect(),
-                });
-            }
+            // The colour table, (F̂_R, F̂_G, F̂_B, 0); its mapping goes in the parameters.
+            Optics::Physical(p) => (
+                p.colours()
+                    .entries()
+                    .iter()
+                    .map(|e| [e[0], e[1], e[2], 0.0])
+                    .collect(),
+                0.0,
+                0.0,
+            ),
         };
         let invisible_block: Vec<bool> = bricks
             .all()
@@ -217,7 +218,7 @@ impl TfWords {
         // The CPU renderer's pruning: subtrees whose every block is invisible.
         let pruned = part.subtree_all(|b| invisible_block[b as usize]);
         let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
-        for e in entries {
+        for e in &entries {
             words.extend(e.map(f32::to_bits));
         }
         let node_flag_base = words.len() as u32;

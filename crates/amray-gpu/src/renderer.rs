@@ -4,14 +4,17 @@
 //! Bricks are uploaded lazily (the paper's on-demand textures): a brick goes to the GPU
 //! the first time a frame can read it — every brick whose value range is visible under
 //! the transfer function, or every brick when empty-space skipping is off — and stays
-//! there. Camera and transfer-function changes re-render without re-uploading; only the
-//! small per-transfer-function words (table, pruned subtrees, invisible macrocells)
-//! are rewritten, and only when they change.
+//! there. The physical model samples two fields: its density bricks and its log10
+//! temperature bricks (a second set, bound beside the first, laid out identically and
+//! uploaded for the same blocks). Camera and transfer-function changes re-render
+//! without re-uploading; only the small per-transfer-function words (table, pruned
+//! subtrees, invisible macrocells) are rewritten, and only when they change.
 
 use std::time::Instant;
 
+use amray::brick::Bricks;
 use amray::camera::Camera;
-use amray::optics::{Optics, TransferFunction, ValueSpace};
+use amray::optics::{Optics, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions, RenderStats};
 use amray::{Centering, Hierarchy, Image};
 
@@ -44,6 +47,12 @@ struct Params {
     node_flag_base: u32,
     table_len: u32,
     _pad: u32,
+    emission_per_density: f32,
+    extinction: [f32; 3],
+    density_limit: f32,
+    colour_lo: f32,
+    colour_inv_step: f32,
+    colour_last: f32,
 }
 
 /// Choices made when the renderer is created.
@@ -70,8 +79,11 @@ pub struct UploadStats {
     pub gpu_bytes: u64,
 }
 
-/// One value space's bricks on the GPU.
+/// One field's bricks in one value space on the GPU.
 struct BrickSet {
+    /// Which [`Bricks`](amray::brick::Bricks) of the CPU renderer these are: its address
+    /// (the CPU renderer builds each field's bricks once and never moves them).
+    key: usize,
     chunks: Vec<wgpu::Buffer>,
     resident: Vec<bool>,
 }
@@ -101,8 +113,9 @@ pub struct GpuRenderer {
     /// A 4-byte buffer bound to brick bindings the dataset does not use.
     dummy: wgpu::Buffer,
     tf: Option<(TfWords, wgpu::Buffer)>,
-    /// Linear and log10 bricks.
-    sets: [Option<BrickSet>; 2],
+    /// Bricks uploaded so far, per field and value space (the renderer's field linear
+    /// and log10, the physical model's density and log10 temperature).
+    sets: Vec<BrickSet>,
     output: Option<Output>,
     uploads: UploadStats,
 }
@@ -153,8 +166,9 @@ fn real_bytes(values: &[f64], f64: bool) -> Vec<u8> {
     }
 }
 
-/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick sets).
-const STORAGE_BINDINGS: u32 = 5 + BRICK_BINDINGS;
+/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
+/// bindings of the primary field and four of the second one).
+const STORAGE_BINDINGS: u32 = 5 + 2 * BRICK_BINDINGS;
 
 impl GpuRenderer {
     /// Build the partition and bricks of field `field` of `h` (as [`CpuRenderer::new`])
@@ -222,7 +236,7 @@ impl GpuRenderer {
             storage_entry(5, false),
             storage_entry(6, false),
         ]);
-        entries.extend((0..BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
+        entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
             entries: &entries,
@@ -277,7 +291,7 @@ impl GpuRenderer {
             words,
             dummy,
             tf: None,
-            sets: [None, None],
+            sets: Vec::new(),
             output: None,
             uploads: UploadStats {
                 gpu_bytes,
@@ -321,46 +335,68 @@ impl GpuRenderer {
         move |reason| Error::Gpu { during, reason }
     }
 
-    /// Upload the bricks of `space` that `needed` marks and that are not resident yet.
-    fn make_resident(&mut self, space: ValueSpace, optics: &Optics, needed: &[bool]) -> Result<()> {
-        let slot = match space {
-            ValueSpace::Linear => 0,
-            ValueSpace::Log10 => 1,
+    /// The bricks `optics` samples first, or (`second`) those of its second field.
+    fn field_bricks<'a>(cpu: &'a CpuRenderer, optics: &Optics, second: bool) -> Option<&'a Bricks> {
+        if second {
+            cpu.secondary_bricks(optics)
+        } else {
+            Some(cpu.bricks(optics))
+        }
+    }
+
+    /// Upload the bricks `optics` samples first (or, `second`, those of its second
+    /// field) that `needed` marks and that are not resident yet; the index of their set.
+    fn make_resident(&mut self, optics: &Optics, second: bool, needed: &[bool]) -> Result<usize> {
+        let Some(bricks) = Self::field_bricks(&self.cpu, optics, second) else {
+            return Err(Error::Gpu {
+                during: "brick upload",
+                reason: "the transfer function's second field has no bricks".into(),
+            });
         };
-        let device = &self.ctx.device;
-        if self.sets[slot].is_none() {
-            let chunks = self
-                .layout
-                .chunk_len
-                .iter()
-                .enumerate()
-                .map(|(i, &len)| {
-                    let size = (len * 4).max(16).next_multiple_of(16);
-                    self.uploads.gpu_bytes += size;
-                    device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(&format!("bricks {space:?} {i}")),
-                        size,
-                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    })
-                })
-                .collect();
-            self.sets[slot] = Some(BrickSet {
-                chunks,
-                resident: vec![false; self.layout.places.len()],
+        if !bricks.same_layout(self.cpu.bricks(&Optics::Projection)) {
+            return Err(Error::Gpu {
+                during: "brick upload",
+                reason: "the transfer function's fields are not laid out as the renderer's".into(),
             });
         }
-        let Some(set) = self.sets[slot].as_mut() else {
-            return Ok(());
+        let key = bricks as *const Bricks as usize;
+        let slot = match self.sets.iter().position(|s| s.key == key) {
+            Some(i) => i,
+            None => {
+                let device = &self.ctx.device;
+                let label = if second { "second" } else { "primary" };
+                let chunks = self
+                    .layout
+                    .chunk_len
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &len)| {
+                        let size = (len * 4).max(16).next_multiple_of(16);
+                        self.uploads.gpu_bytes += size;
+                        device.create_buffer(&wgpu::BufferDescriptor {
+                            label: Some(&format!("bricks {label} {i}")),
+                            size,
+                            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                            mapped_at_creation: false,
+                        })
+                    })
+                    .collect();
+                self.sets.push(BrickSet {
+                    key,
+                    chunks,
+                    resident: vec![false; self.layout.places.len()],
+                });
+                self.sets.len() - 1
+            }
         };
+        let set = &mut self.sets[slot];
         let missing: Vec<usize> = (0..set.resident.len())
             .filter(|&i| needed[i] && !set.resident[i])
             .collect();
         if missing.is_empty() {
-            return Ok(());
+            return Ok(slot);
         }
         let start = Instant::now();
-        let bricks = self.cpu.bricks(optics);
         // Runs of consecutive bricks in one binding go up in one write.
         let mut i = 0;
         let mut staged: Vec<f32> = Vec::new();
@@ -398,7 +434,7 @@ impl GpuRenderer {
                 reason: e.to_string(),
             })?;
         self.uploads.seconds += start.elapsed().as_secs_f64();
-        Ok(())
+        Ok(slot)
     }
 
     fn ensure_output(&mut self, width: u32, height: u32) {
@@ -474,7 +510,6 @@ impl GpuRenderer {
         }
 
         // Per transfer function: rewrite only when it changed.
-        let space = optics.value_space();
         let tfw = TfWords::new(
             self.cpu.partition(),
             self.cpu.bricks(optics),
@@ -509,7 +544,11 @@ impl GpuRenderer {
         }
         let all = vec![true; self.layout.places.len()];
         let needed = if opts.skip_empty { &tfw.needed } else { &all };
-        self.make_resident(space, optics, needed)?;
+        let primary = self.make_resident(optics, false, needed)?;
+        let second = match optics {
+            Optics::Physical(_) => Some(self.make_resident(optics, true, needed)?),
+            _ => None,
+        };
         self.ensure_output(width, height);
 
         // Per frame: camera reals and parameters.
@@ -534,12 +573,21 @@ impl GpuRenderer {
             reals[at + 3] = opts.step * dx[0].min(dx[1]).min(dx[2]);
         }
         let centred = self.cpu.bricks(optics).centering() == Centering::Cell;
+        let phys = match optics {
+            Optics::Physical(p) => Some(p),
+            _ => None,
+        };
+        let colour = phys.map_or((0.0, 0.0, 0.0), |p| p.colours().mapping());
         let params = Params {
             width,
             height,
             perspective: frame.is_perspective() as u32,
             nearest: (opts.interpolation == Interpolation::Nearest && centred) as u32,
-            optics: matches!(optics, Optics::Table(_)) as u32,
+            optics: match optics {
+                Optics::Projection => 0,
+                Optics::Table(_) => 1,
+                _ => 2,
+            },
             skip: opts.skip_empty as u32,
             root: part.root(),
             block_base: self.layout.block_base,
@@ -551,16 +599,20 @@ impl GpuRenderer {
             node_flag_base: tfw.node_flag_base,
             table_len: tfw.table_len,
             _pad: 0,
+            emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
+            extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
+            density_limit: phys.map_or(0.0, |p| p.density_limit()),
+            colour_lo: colour.0,
+            colour_inv_step: colour.1,
+            colour_last: colour.2,
         };
         let q = &self.ctx.queue;
         q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
 
-        let (Some(out), Some((_, tf_buf)), Some(set)) = (
-            &self.output,
-            &self.tf,
-            self.sets[(space == ValueSpace::Log10) as usize].as_ref(),
-        ) else {
+        let set = &self.sets[primary];
+        let second = second.map(|i| &self.sets[i]);
+        let (Some(out), Some((_, tf_buf))) = (&self.output, &self.tf) else {
             return Err(Error::Gpu {
                 during: "render",
                 reason: "buffers missing".into(),
@@ -596,12 +648,16 @@ impl GpuRenderer {
                 resource: out.stats.as_entire_binding(),
             },
         ];
-        for i in 0..BRICK_BINDINGS {
-            let buf = set.chunks.get(i as usize).unwrap_or(&self.dummy);
-            entries.push(wgpu::BindGroupEntry {
-                binding: 7 + i,
-                resource: buf.as_entire_binding(),
-            });
+        for (first, set) in [(7, Some(set)), (7 + BRICK_BINDINGS, second)] {
+            for i in 0..BRICK_BINDINGS {
+                let buf = set
+                    .and_then(|s| s.chunks.get(i as usize))
+                    .unwrap_or(&self.dummy);
+                entries.push(wgpu::BindGroupEntry {
+                    binding: first + i,
+                    resource: buf.as_entire_binding(),
+                });
+            }
         }
         let device = &self.ctx.device;
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -9,6 +9,7 @@
 //! Images are small (96 pixels wide) because lavapipe on two cores is slow.
 
 use amray::camera::{Axis, Camera};
+use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
@@ -53,7 +54,8 @@ fn renderer(h: &Hierarchy) -> Option<GpuRenderer> {
 }
 
 /// The transfer functions compared: projection, a log-scaled colormap with an
-/// invisible low range (skipping matters) and a linear one.
+/// invisible low range (skipping matters), a linear one, and the physical model
+/// (density and temperature, per-channel extinction strong enough to matter).
 fn tfs() -> Vec<(&'static str, TransferFunction)> {
     vec![
         ("projection", TransferFunction::Projection),
@@ -76,7 +78,18 @@ fn tfs() -> Vec<(&'static str, TransferFunction)> {
                 ..ColormapTf::default()
             }),
         ),
+        ("physical", physical()),
     ]
+}
+
+fn physical() -> TransferFunction {
+    TransferFunction::Physical(PhysicalTf {
+        emission_scale: 500.0,
+        absorption_scale: 500.0,
+        temperature_range: [1e2, 1e6],
+        table_size: 256,
+        ..PhysicalTf::default()
+    })
 }
 
 /// `max |gpu − cpu|` over pixels and channels relative to the CPU image's maximum
@@ -100,6 +113,34 @@ fn errors(gpu: &Image, cpu: &Image) -> (f32, f32) {
         }
     }
     (if max > 0.0 { rad / max } else { rad }, tr)
+}
+
+/// The CPU image's largest radiance and smallest transmittance over pixels and channels.
+fn extremes(img: &Image) -> (f32, f32) {
+    let max = img
+        .radiance()
+        .iter()
+        .flat_map(|p| p.iter().copied())
+        .fold(0.0f32, f32::max);
+    let min = img
+        .transmittance()
+        .iter()
+        .flat_map(|p| p.iter().copied())
+        .fold(1.0f32, f32::min);
+    (max, min)
+}
+
+/// Largest over smallest R/B ratio among pixels brighter than 1% of `max`.
+fn colour_spread(img: &Image, max: f32) -> f32 {
+    let (mut lo, mut hi) = (f32::INFINITY, 0.0f32);
+    for p in img.radiance() {
+        if p[0].max(p[2]) > 0.01 * max && p[2] > 0.0 {
+            let r = p[0] / p[2];
+            lo = lo.min(r);
+            hi = hi.max(r);
+        }
+    }
+    hi / lo
 }
 
 fn cameras(h: &Hierarchy) -> Vec<(&'static str, Camera, u32)> {
@@ -131,11 +172,22 @@ fn compare_all(gpu: &mut GpuRenderer, h: &Hierarchy, label: &str) {
                     .render(&cam, SIZE, height, &optics, &opts)
                     .unwrap();
                 let (rad, tr) = errors(&g, &c);
+                let (max, min_t) = extremes(&c);
                 eprintln!(
                     "{label} {tf_name} {interpolation:?} {cam_name}: max radiance error {rad:.2e} \
-                     of max, transmittance {tr:.2e}; samples gpu {} cpu {}",
+                     of max {max:.3e}, transmittance {tr:.2e} (min {min_t:.3}); samples gpu {} \
+                     cpu {}",
                     gs.samples, cs.samples
                 );
+                // The comparison means something: light arrives, and is absorbed where
+                // the optics absorb.
+                assert!(max > 0.0, "{label} {tf_name}: black image");
+                if tf_name == "physical" {
+                    assert!(min_t < 0.99, "{label} {tf_name}: nothing absorbs ({min_t})");
+                    // The temperature matters: the colour (R/B) varies over the image.
+                    let spread = colour_spread(&c, max);
+                    assert!(spread > 1.2, "{label} {tf_name}: one colour ({spread})");
+                }
                 assert!(
                     rad <= TOLERANCE && tr <= TOLERANCE,
                     "{label} {tf_name} {interpolation:?} {cam_name}: radiance {rad}, transmittance {tr}"
@@ -220,6 +272,16 @@ fn bricks_upload_once_and_stay_across_frames() {
     gpu.render(&a, 32, 32, &proj, &opts).unwrap();
     gpu.render(&b, 32, 32, &proj, &opts).unwrap();
     assert_eq!(gpu.uploads().bricks, 2 * blocks);
+    // The physical model samples the same linear density (resident already) and the
+    // log10 temperature: only temperature bricks go up, once, and only where the
+    // density is visible.
+    let phys = gpu.optics(&physical()).unwrap();
+    gpu.render(&a, 32, 32, &phys, &opts).unwrap();
+    let with_t = gpu.uploads().bricks;
+    assert!(with_t > 2 * blocks && with_t <= 3 * blocks, "{with_t}");
+    gpu.render(&b, 40, 24, &phys, &opts).unwrap();
+    gpu.render(&a, 32, 32, &proj, &opts).unwrap();
+    assert_eq!(gpu.uploads().bricks, with_t);
     assert!(gpu.uploads().gpu_bytes > gpu.uploads().bytes);
 }
 

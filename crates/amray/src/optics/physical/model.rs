@@ -208,6 +208,21 @@ impl PhysicalOptics {
         &self.colours
     }
 
+    /// Emission per unit density and length, before the colour (`ε = F̂(T) ρ ·` this).
+    pub fn emission_per_density(&self) -> f32 {
+        self.emission_per_density
+    }
+
+    /// Extinction per unit density and length, per channel (`κ_i = ρ ·` this).
+    pub fn extinction_per_density(&self) -> [f32; 3] {
+        self.extinction_per_density
+    }
+
+    /// The density samples are clamped to (after NaN and negatives become 0).
+    pub fn density_limit(&self) -> f32 {
+        self.density_limit
+    }
+
     /// The reference density ρ_ref used.
     pub fn density_ref(&self) -> f64 {
         self.density_ref

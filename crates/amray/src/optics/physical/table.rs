@@ -85,6 +85,13 @@ impl ColourTable {
         &self.entries
     }
 
+    /// How [`lookup`](Self::lookup) maps `log10 T` to a position in the entries:
+    /// `(lo, inv_step, last)`, position `((log10_t − lo) · inv_step)` clamped to
+    /// `[0, last]` (for renderers that evaluate the table elsewhere, e.g. on a GPU).
+    pub fn mapping(&self) -> (f32, f32, f32) {
+        (self.lo, self.inv_step, self.last)
+    }
+
     /// `F̂` (R, G, B) at `log10_t`: linear between entries, clamped outside the range;
     /// NaN gives the first entry.
     #[inline]
