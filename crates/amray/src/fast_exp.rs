@@ -42,8 +42,7 @@ pub fn exp_neg4(x: [f32; 4]) -> [f32; 4] {
         let p = 1.0
             + t * (1.0
                 + t * (0.5
-                    + t * (1.0 / 6.0
-                        + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
+                    + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
         let scale = f32::from_bits(((127 - n) as u32) << 23);
         out[l] = if xl < 87.0 { p * scale } else { 0.0 };
     }
@@ -60,7 +59,10 @@ mod tests {
             let x = [0, 1, 2, 3].map(|l| (i * 4 + l) as f32 * 2.3e-4);
             assert_eq!(exp_neg4(x), x.map(exp_neg));
         }
-        assert_eq!(exp_neg4([0.0, 90.0, f32::INFINITY, 1.0])[..3], [1.0, 0.0, 0.0]);
+        assert_eq!(
+            exp_neg4([0.0, 90.0, f32::INFINITY, 1.0])[..3],
+            [1.0, 0.0, 0.0]
+        );
     }
 
     #[test]

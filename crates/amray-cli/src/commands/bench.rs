@@ -177,20 +177,18 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     let renderer = CpuRenderer::new(&h, "density")?;
     let optics = renderer.optics(&bench_tf())?;
     let camera = Camera::overview(h.geometry(), 40.0);
-    let time_frames = |optics: &amray::optics::Optics,
-                       opts: &RenderOptions,
-                       frames: u32|
-     -> Result<(f64, u64)> {
-        renderer.render(&camera, args.width, args.height, optics, opts)?;
-        let mut seconds = 0.0;
-        let mut samples = 0;
-        for _ in 0..frames {
-            let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
-            seconds += stats.seconds;
-            samples += stats.samples;
-        }
-        Ok((seconds, samples))
-    };
+    let time_frames =
+        |optics: &amray::optics::Optics, opts: &RenderOptions, frames: u32| -> Result<(f64, u64)> {
+            renderer.render(&camera, args.width, args.height, optics, opts)?;
+            let mut seconds = 0.0;
+            let mut samples = 0;
+            for _ in 0..frames {
+                let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
+                seconds += stats.seconds;
+                samples += stats.samples;
+            }
+            Ok((seconds, samples))
+        };
     let (seconds, samples) = time_frames(&optics, opts, args.frames)?;
     let physical = renderer.optics(&bench_physical_tf())?;
     let (p_seconds, p_samples) = time_frames(&physical, opts, args.frames)?;
