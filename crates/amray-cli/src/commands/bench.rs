@@ -196,7 +196,7 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     // functions take exactly the same samples (the same blocks, runs and remainders).
     let all = RenderOptions {
         termination: 1.0,
-        ..opts.clone()
+        ..*opts
     };
     let (c_all, n_all) = time_frames(&optics, &all, 1)?;
     let (p_all, pn_all) = time_frames(&physical, &all, 1)?;
