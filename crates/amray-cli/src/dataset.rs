@@ -107,3 +107,42 @@ pub fn open_source(data: &DataSource) -> Result<Hierarchy> {
     };
     amray::io::open(path).with_context(|| format!("reading {}", path.display()))
 }
+
+/// Expand the dataset paths of a time series: a path is kept as given, a shell-style
+/// pattern (`*`, `?`, `[`) is expanded with `glob`. A pattern's matches that are no
+/// dataset (`DD*/DD*` also matches `.hierarchy` and `.cpuNNNN` files) are dropped, and
+/// an Enzo output matched through several of its files counts once.
+pub fn expand_outputs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    let mut out: Vec<PathBuf> = Vec::new();
+    for path in paths {
+        let text = path.to_string_lossy();
+        if !text.contains(['*', '?', '[']) {
+            out.push(path.clone());
+            continue;
+        }
+        let matches = glob::glob(&text)
+            .with_context(|| format!("bad pattern {text:?}"))?
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .with_context(|| format!("expanding {text:?}"))?;
+        let mut found = Vec::new();
+        for m in &matches {
+            let key = match amray::io::detect(m) {
+                Ok(amray::io::Format::Enzo) => amray::io::enzo::parameter_file_for(m),
+                Ok(_) => Some(m.clone()),
+                Err(_) => None,
+            };
+            if let Some(k) = key.filter(|k| !found.contains(k) && !out.contains(k)) {
+                found.push(k);
+            }
+        }
+        if found.is_empty() {
+            anyhow::bail!(
+                "no dataset matches {text:?} ({} paths matched, none an AMReX plotfile or Enzo \
+                 output)",
+                matches.len()
+            );
+        }
+        out.extend(found);
+    }
+    Ok(out)
+}

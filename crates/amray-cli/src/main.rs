@@ -25,6 +25,9 @@ enum Command {
     Demo(commands::demo::DemoArgs),
     /// Render an image of a dataset (PNG, EXR or NPY).
     Render(Box<commands::render::RenderArgs>),
+    /// Render a movie: a camera path (orbit or between two scenes) over a time series,
+    /// as numbered PNG frames in a directory (and an MP4 when ffmpeg is on the PATH).
+    Movie(Box<commands::movie::MovieArgs>),
     /// Plot the physical model's temperature colours, or render its reddening strip.
     Optics(commands::optics::OpticsArgs),
     /// Measure rendering speed on the synthetic presets.
@@ -38,6 +41,7 @@ fn main() {
         Command::Convert(args) => commands::convert::run(&args),
         Command::Demo(args) => commands::demo::run(&args),
         Command::Render(args) => commands::render::run(&args),
+        Command::Movie(args) => commands::movie::run(&args),
         Command::Optics(args) => commands::optics::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
     };

@@ -5,5 +5,6 @@ pub mod convert;
 pub mod demo;
 pub mod gpu;
 pub mod info;
+pub mod movie;
 pub mod optics;
 pub mod render;

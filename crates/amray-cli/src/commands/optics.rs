@@ -95,13 +95,13 @@ pub fn run(args: &OpticsArgs) -> Result<()> {
 
 /// Make the embedded DejaVu Sans plotters' "sans-serif": with the `ab_glyph` feature
 /// plotters knows no font it was not given.
-fn register_font() -> Result<()> {
+pub(crate) fn register_font() -> Result<()> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
         .map_err(|_| anyhow!("the embedded DejaVu Sans font does not load"))
 }
 
 /// Write an RGB8 buffer as a PNG, atomically.
-fn write_rgb_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<()> {
+pub(crate) fn write_rgb_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<()> {
     use image::ImageEncoder;
     let mut bytes = Vec::new();
     image::codecs::png::PngEncoder::new(&mut bytes)

@@ -21,18 +21,25 @@ use crate::progress;
 /// Arguments of `amray render`.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// A dataset on disk: an AMReX plotfile directory, or an Enzo parameter file (or
-    /// its DDxxxx directory).
-    pub path: Option<PathBuf>,
+    /// Datasets on disk: AMReX plotfile directories or Enzo parameter files (or their
+    /// DDxxxx directories). Several, or a quoted pattern such as 'DD*/DD*', make a time
+    /// series: one image each, in time order, with the transfer function's range fixed.
+    #[arg(value_name = "PATH")]
+    pub paths: Vec<PathBuf>,
     /// A built-in synthetic dataset: data1, data2 or data3.
-    #[arg(long, value_name = "PRESET", conflicts_with = "path")]
+    #[arg(long, value_name = "PRESET", conflicts_with = "paths")]
     pub synth: Option<String>,
     /// Seed of the synthetic dataset.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Output image: .png (tone mapped), .exr (float RGB + transmittance) or .npy.
+    /// Output image: .png (tone mapped), .exr (float RGB + transmittance) or .npy. A
+    /// series numbers it: out_0000.png, out_0001.png, ... (`amray movie`: the frame
+    /// directory).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Draw the simulation time on each image (PNG only).
+    #[arg(long)]
+    pub label_time: bool,
     /// Read the scene (data, camera, transfer function, sampling) from this TOML file.
     #[arg(long)]
     pub scene: Option<PathBuf>,
@@ -183,11 +190,15 @@ fn parse_triple(s: &str) -> Result<[f64; 3], String> {
 /// Run `amray render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     ImageFormat::from_path(&args.output)?;
+    let outputs = dataset::expand_outputs(&args.paths)?;
+    if outputs.len() > 1 || args.label_time {
+        return super::movie::render_series(args, &outputs);
+    }
     let base = match &args.scene {
         Some(p) => Some(Scene::load(p)?),
         None => None,
     };
-    let data = data_source(args, base.as_ref())?;
+    let data = data_source(args, outputs.first(), base.as_ref())?;
     let start = std::time::Instant::now();
     let (h, found) = dataset::open_source_described(&data)?;
     println!(
@@ -218,11 +229,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
     )?;
     bar.finish_and_clear();
-    if args.exposure.as_deref() == Some("auto")
-        || (args.exposure.is_none()
-            && args.scene.is_none()
-            && scene.transfer_function == TransferFunction::Projection)
-    {
+    if auto_exposure(args, &scene) {
         scene.tone_map.exposure = ToneMap::auto_exposure(&image, 99.5);
     }
     write_image(&args.output, &image, &scene.tone_map)
@@ -248,7 +255,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-fn tf_name(tf: &TransferFunction) -> &'static str {
+/// Whether the exposure is measured from the image: `--exposure auto`, or a projection
+/// with neither an exposure nor a scene given.
+pub(super) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
+    args.exposure.as_deref() == Some("auto")
+        || (args.exposure.is_none()
+            && args.scene.is_none()
+            && scene.transfer_function == TransferFunction::Projection)
+}
+
+pub(super) fn tf_name(tf: &TransferFunction) -> &'static str {
     match tf {
         TransferFunction::Projection => "projection",
         TransferFunction::Colormap(_) => "colormap",
@@ -256,10 +272,15 @@ fn tf_name(tf: &TransferFunction) -> &'static str {
     }
 }
 
-fn data_source(args: &RenderArgs, base: Option<&Scene>) -> Result<DataSource> {
-    if args.path.is_some() || args.synth.is_some() {
+/// The dataset: `path` (one of the command line's), `--synth`, or the scene's.
+pub(super) fn data_source(
+    args: &RenderArgs,
+    path: Option<&PathBuf>,
+    base: Option<&Scene>,
+) -> Result<DataSource> {
+    if path.is_some() || args.synth.is_some() {
         return Ok(DataSource {
-            path: args.path.clone(),
+            path: path.cloned(),
             synth: args.synth.clone(),
             seed: args.seed,
         });
@@ -276,7 +297,8 @@ fn data_source(args: &RenderArgs, base: Option<&Scene>) -> Result<DataSource> {
     }
 }
 
-fn build_scene(
+/// The scene to render: the base scene (or defaults for `h`) with the flags applied.
+pub(super) fn build_scene(
     args: &RenderArgs,
     base: Option<Scene>,
     data: DataSource,

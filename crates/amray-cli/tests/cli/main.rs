@@ -5,5 +5,6 @@ mod util;
 
 mod convert;
 mod info;
+mod movie;
 mod optics;
 mod render;
