@@ -310,11 +310,15 @@ fn march(
             &Grey(t),
         ),
         (Optics::Physical(p), nearest) => {
-            // Without temperature bricks every sample is as cold as the table goes.
-            let cold = vec![f32::NAN; values.len()];
+            // Without temperature bricks every sample is as cold as the table goes
+            // (made only then: this runs once per block a ray crosses).
+            let cold;
             let temperature = match volume.secondary {
                 Some(s) => &s.get(v.block).values[..],
-                None => &cold[..],
+                None => {
+                    cold = vec![f32::NAN; values.len()];
+                    &cold[..]
+                }
             };
             let shade = Physical {
                 optics: p,
