@@ -38,15 +38,26 @@ impl Segment {
     /// Constant emission and extinction per channel over length `dt`.
     #[inline(always)]
     pub fn exact(s: &Sample, dt: f32) -> Segment {
-        let k = s.extinction;
+        let k = [s.extinction[0], s.extinction[1], s.extinction[2], 0.0];
         let tau = [k[0] * dt, k[1] * dt, k[2] * dt, 0.0];
         let e = exp_neg4(tau);
-        let mut out = Segment::NONE;
-        for c in 0..3 {
-            out.radiance[c] = s.emission[c] * emitted(e[c], k[c], tau[c], dt);
-            out.transmittance[c] = e[c];
+        // Both branches of `emitted` for every lane, then a select: no per-channel
+        // branch, and the lanes stay in one register. The unused quotient may be NaN
+        // (κ = 0); it is never selected.
+        let mut w = [0.0; 4];
+        for l in 0..4 {
+            let series = dt * (1.0 - tau[l] * (0.5 - tau[l] * (1.0 / 6.0)));
+            let exact = (1.0 - e[l]) / k[l];
+            w[l] = if tau[l] > 0.01 { exact } else { series };
         }
-        out
+        Segment {
+            radiance: [
+                s.emission[0] * w[0],
+                s.emission[1] * w[1],
+                s.emission[2] * w[2],
+            ],
+            transmittance: [e[0], e[1], e[2]],
+        }
     }
 
     /// The same extinction `k` in every channel: one exponential.
