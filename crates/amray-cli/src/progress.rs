@@ -16,3 +16,11 @@ pub fn bar(message: &'static str, len: u64) -> ProgressBar {
     bar.set_message(message);
     bar
 }
+
+/// A render progress callback `(done, total)` in tiles that drives `bar`.
+pub fn tiles(bar: &ProgressBar) -> impl Fn(u64, u64) + Sync + '_ {
+    move |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    }
+}

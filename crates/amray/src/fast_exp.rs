@@ -26,27 +26,12 @@ pub fn exp_neg(x: f32) -> f32 {
     if x < 87.0 { p * scale } else { 0.0 }
 }
 
-/// [`exp_neg`] of four values at once, written lane by lane so that the compiler
-/// keeps the lanes in one SIMD register (the per-channel extinction of the physical
-/// model needs three exponentials per sample).
+/// [`exp_neg`] of four values at once (the per-channel extinction of the physical model
+/// needs three per sample; the fourth lane pads to a SIMD width).
 #[inline(always)]
 pub fn exp_neg4(x: [f32; 4]) -> [f32; 4] {
-    const LN2_HI: f32 = 0.693_145_75;
-    const LN2_LO: f32 = 1.428_606_8e-6;
-    let mut out = [0.0; 4];
-    for l in 0..4 {
-        let xl = if x[l] < 87.0 { x[l] } else { 87.0 };
-        let n = (xl * std::f32::consts::LOG2_E + 0.5) as i32;
-        let r = (xl - n as f32 * LN2_HI) - n as f32 * LN2_LO;
-        let t = -r;
-        let p = 1.0
-            + t * (1.0
-                + t * (0.5
-                    + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
-        let scale = f32::from_bits(((127 - n) as u32) << 23);
-        out[l] = if xl < 87.0 { p * scale } else { 0.0 };
-    }
-    out
+    // Written out: `array::map` is not reliably inlined in the renderers' hot loop.
+    [exp_neg(x[0]), exp_neg(x[1]), exp_neg(x[2]), exp_neg(x[3])]
 }
 
 #[cfg(test)]

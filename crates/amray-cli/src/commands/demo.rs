@@ -98,10 +98,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         scene.image.height,
         &optics,
         &scene.render,
-        &|done, n| {
-            bar.set_length(n);
-            bar.set_position(done);
-        },
+        &progress::tiles(&bar),
     )?;
     bar.finish_and_clear();
     // The radiance scale follows from the physical units; expose so that the brightest

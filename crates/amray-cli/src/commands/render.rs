@@ -223,10 +223,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         scene.image.height,
         &optics,
         &scene.render,
-        &|done, total| {
-            bar.set_length(total);
-            bar.set_position(done);
-        },
+        &progress::tiles(&bar),
     )?;
     bar.finish_and_clear();
     if auto_exposure(args, &scene) {
