@@ -19,11 +19,19 @@
 // that lie exactly in a split plane or a cell face (common in axis-aligned views) take
 // the same side as on the CPU, which decides whole pixels under nearest sampling.
 // Everything per sample is f32 on both sides.
+//
+// Bricks are words: f32 bits, or (F16) per brick `lo`, `scale` as f32 bits then the
+// samples' positions in the brick's range as f16, two per word, low half first
+// (`crates/amray-gpu/src/format.rs`, which states the error bound). Halves are read with
+// the core `unpack2x16float`, so no shader-f16 feature is needed; they are interpolated
+// as they are and decoded once (`lo + h * scale` is affine, trilinear weights sum to 1).
 
 alias real = f64;
 
 // Replaced by the host with the tree's depth (the stack never holds more entries).
 const STACK: u32 = 64u;
+// Replaced by the host: true for f16 bricks.
+const F16: bool = false;
 const MACRO_SHIFT: u32 = 3u;
 // Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
 const LEAF: u32 = 3u;
@@ -92,15 +100,16 @@ struct Params {
 @group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
 // Per workgroup: samples taken and sample positions skipped.
 @group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
-@group(0) @binding(7) var<storage, read> data0: array<f32>;
-@group(0) @binding(8) var<storage, read> data1: array<f32>;
-@group(0) @binding(9) var<storage, read> data2: array<f32>;
-@group(0) @binding(10) var<storage, read> data3: array<f32>;
+// Brick words (see the head of this file for the two formats).
+@group(0) @binding(7) var<storage, read> data0: array<u32>;
+@group(0) @binding(8) var<storage, read> data1: array<u32>;
+@group(0) @binding(9) var<storage, read> data2: array<u32>;
+@group(0) @binding(10) var<storage, read> data3: array<u32>;
 // The second field of the physical model (log10 T), laid out exactly as `data*`.
-@group(0) @binding(11) var<storage, read> temp0: array<f32>;
-@group(0) @binding(12) var<storage, read> temp1: array<f32>;
-@group(0) @binding(13) var<storage, read> temp2: array<f32>;
-@group(0) @binding(14) var<storage, read> temp3: array<f32>;
+@group(0) @binding(11) var<storage, read> temp0: array<u32>;
+@group(0) @binding(12) var<storage, read> temp1: array<u32>;
+@group(0) @binding(13) var<storage, read> temp2: array<u32>;
+@group(0) @binding(14) var<storage, read> temp3: array<u32>;
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;
@@ -113,7 +122,7 @@ fn fr_vec3(i: u32) -> vec3<real> {
     return vec3<real>(fr_get(i), fr_get(i + 1u), fr_get(i + 2u));
 }
 
-fn load(chunk: u32, i: u32) -> f32 {
+fn load(chunk: u32, i: u32) -> u32 {
     switch chunk {
         case 0u: { return data0[i]; }
         case 1u: { return data1[i]; }
@@ -122,7 +131,7 @@ fn load(chunk: u32, i: u32) -> f32 {
     }
 }
 
-fn load_temp(chunk: u32, i: u32) -> f32 {
+fn load_temp(chunk: u32, i: u32) -> u32 {
     switch chunk {
         case 0u: { return temp0[i]; }
         case 1u: { return temp1[i]; }
@@ -131,12 +140,22 @@ fn load_temp(chunk: u32, i: u32) -> f32 {
     }
 }
 
-// From the primary field (`data*`) or the second one (`temp*`).
-fn load_field(second: bool, chunk: u32, i: u32) -> f32 {
+// Word `i` of the primary field (`data*`) or of the second one (`temp*`).
+fn load_word(second: bool, chunk: u32, i: u32) -> u32 {
     if (second) {
         return load_temp(chunk, i);
     }
     return load(chunk, i);
+}
+
+// Sample `s` of the brick whose words start at `offset`: the f32 value, or (F16) the
+// undecoded half.
+fn load_field(second: bool, chunk: u32, offset: u32, s: u32) -> f32 {
+    if (F16) {
+        let pair = unpack2x16float(load_word(second, chunk, offset + 2u + (s >> 1u)));
+        return select(pair.x, pair.y, (s & 1u) == 1u);
+    }
+    return bitcast<f32>(load_word(second, chunk, offset + s));
 }
 
 struct Ray {
@@ -155,6 +174,9 @@ struct Brick {
     dims: vec3<u32>,
     macro_dims: vec3<u32>,
     macro_offset: u32,
+    // F16: the decoding `lo + h * scale` of the primary field (x, y) and of the second
+    // one (z, w).
+    decode: vec4<f32>,
 };
 
 fn table_entry(i: u32) -> vec4<f32> {
@@ -197,6 +219,8 @@ fn corner(b: Brick, c: vec3<f32>) -> vec3<u32> {
 // both fields of the physical model.
 struct At {
     chunk: u32,
+    // The brick's first word and the first sample read (relative to the brick).
+    offset: u32,
     base: u32,
     ox: u32,
     oy: u32,
@@ -209,8 +233,9 @@ fn locate(b: Brick, c: vec3<f32>) -> At {
     let sz = b.dims.x * b.dims.y;
     var at: At;
     at.chunk = b.chunk;
+    at.offset = b.offset;
     let q = corner(b, c);
-    at.base = b.offset + q.x + sy * q.y + sz * q.z;
+    at.base = q.x + sy * q.y + sz * q.z;
     if (params.nearest == 1u) {
         at.ox = 0u;
         at.oy = 0u;
@@ -228,24 +253,35 @@ fn locate(b: Brick, c: vec3<f32>) -> At {
 }
 
 // `Reconstruct::fetch`: nearest or trilinear, from the primary or the second field.
-fn fetch(second: bool, at: At) -> f32 {
+fn fetch(second: bool, b: Brick, at: At) -> f32 {
+    let raw = fetch_raw(second, at);
+    if (F16) {
+        let d = select(b.decode.xy, b.decode.zw, second);
+        return d.x + raw * d.y;
+    }
+    return raw;
+}
+
+// The reconstruction of the stored numbers (f32 values, or undecoded f16 halves).
+fn fetch_raw(second: bool, at: At) -> f32 {
     let ch = at.chunk;
+    let o = at.offset;
     let base = at.base;
     if (params.nearest == 1u) {
-        return load_field(second, ch, base);
+        return load_field(second, ch, o, base);
     }
     let ox = at.ox;
     let oy = at.oy;
     let oz = at.oz;
     let f = at.f;
-    let v000 = load_field(second, ch, base);
-    let v100 = load_field(second, ch, base + ox);
-    let v010 = load_field(second, ch, base + oy);
-    let v110 = load_field(second, ch, base + oy + ox);
-    let v001 = load_field(second, ch, base + oz);
-    let v101 = load_field(second, ch, base + oz + ox);
-    let v011 = load_field(second, ch, base + oz + oy);
-    let v111 = load_field(second, ch, base + oz + oy + ox);
+    let v000 = load_field(second, ch, o, base);
+    let v100 = load_field(second, ch, o, base + ox);
+    let v010 = load_field(second, ch, o, base + oy);
+    let v110 = load_field(second, ch, o, base + oy + ox);
+    let v001 = load_field(second, ch, o, base + oz);
+    let v101 = load_field(second, ch, o, base + oz + ox);
+    let v011 = load_field(second, ch, o, base + oz + oy);
+    let v111 = load_field(second, ch, o, base + oz + oy + ox);
     let x00 = v000 + f.x * (v100 - v000);
     let x10 = v010 + f.x * (v110 - v010);
     let x01 = v001 + f.x * (v101 - v001);
@@ -297,7 +333,7 @@ fn colour_lookup(log10_t: f32) -> vec3<f32> {
 // `Segment::exact` per channel.
 fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
     let at = locate(b, c);
-    let v = fetch(false, at);
+    let v = fetch(false, b, at);
     if (params.optics == 0u) {
         (*ray).radiance += (*ray).transmittance * v * dt;
         return;
@@ -305,7 +341,7 @@ fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
     if (params.optics == 2u) {
         // NaN and negative densities count as 0.
         let rho = min(select(0.0, v, v > 0.0), params.density_limit);
-        let colour = colour_lookup(fetch(true, at));
+        let colour = colour_lookup(fetch(true, b, at));
         let e = rho * params.emission_per_density;
         let emission = colour * e;
         let k = vec3<f32>(params.extinction_r, params.extinction_g, params.extinction_b) * rho;
@@ -372,6 +408,18 @@ fn march(
     ));
     b.macro_dims = vec3<u32>(words[r + 9u], words[r + 10u], words[r + 11u]);
     b.macro_offset = words[r + 12u];
+    if (F16) {
+        b.decode = vec4<f32>(
+            bitcast<f32>(load_word(false, b.chunk, b.offset)),
+            bitcast<f32>(load_word(false, b.chunk, b.offset + 1u)),
+            0.0,
+            1.0,
+        );
+        if (params.optics == 2u) {
+            b.decode.z = bitcast<f32>(load_word(true, b.chunk, b.offset));
+            b.decode.w = bitcast<f32>(load_word(true, b.chunk, b.offset + 1u));
+        }
+    }
 
     let dx = fr_vec3(32u + 4u * level);
     let h = fr_get(32u + 4u * level + 3u);

@@ -2,7 +2,9 @@
 //! brick lives in the brick storage buffers, and the per-transfer-function words (table,
 //! pruned subtrees, invisible macrocells).
 //!
-//! Bricks live in storage buffers, not a 3D texture atlas: the CPU renderer reads f32
+//! Bricks live in storage buffers of 32-bit words, in the renderer's [`BrickFormat`]
+//! (f32 samples, or a per-brick f16 quantisation two samples per word), not a 3D texture
+//! atlas: the CPU renderer reads f32
 //! samples with its own nearest/trilinear arithmetic, and the GPU must reproduce those
 //! numbers to 1e-3 of the image maximum. A buffer read is exact, whereas hardware
 //! filtering works in reduced (often 8-bit) interpolation weights, R32Float is not
@@ -13,7 +15,7 @@ use amray::brick::Bricks;
 use amray::optics::Optics;
 use amray::partition::{Node, Partition};
 
-use crate::{Error, Result};
+use crate::{BrickFormat, Error, Result};
 
 /// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
 pub(crate) const NODE_WORDS: usize = 4;
@@ -26,7 +28,7 @@ pub(crate) const BRICK_BINDINGS: u32 = 4;
 /// Levels the per-frame uniform has room for.
 pub(crate) const MAX_LEVELS: usize = 32;
 
-/// Where one brick's samples are: binding and element offset.
+/// Where one brick's words are: binding and word offset.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Place {
     pub chunk: u32,
@@ -45,8 +47,10 @@ pub(crate) struct Layout {
     pub depth: usize,
     /// Per brick.
     pub places: Vec<Place>,
-    /// Elements used in each brick binding.
+    /// Words used in each brick binding.
     pub chunk_len: Vec<u64>,
+    /// How the samples are stored.
+    pub format: BrickFormat,
     /// Macrocells over all bricks.
     pub macros: usize,
 }
@@ -60,11 +64,12 @@ fn u32_of(what: &'static str, v: u64) -> Result<u32> {
 }
 
 impl Layout {
-    /// Lay out `part` and its `bricks` for an adapter whose storage bindings hold at most
-    /// `binding_bytes` bytes.
+    /// Lay out `part` and its `bricks`, stored as `format`, for an adapter whose storage
+    /// bindings hold at most `binding_bytes` bytes.
     pub fn new(
         part: &Partition,
         bricks: &Bricks,
+        format: BrickFormat,
         binding_bytes: u64,
         adapter: &str,
     ) -> Result<Layout> {
@@ -75,7 +80,7 @@ impl Layout {
                 max: MAX_LEVELS as u64,
             });
         }
-        // Offsets are u32 element indices in the shader.
+        // Offsets are u32 word indices in the shader.
         let cap = (binding_bytes / 4).min(u32::MAX as u64);
         let too_large = |what: String, need: u64| Error::TooLarge {
             adapter: adapter.to_string(),
@@ -88,7 +93,7 @@ impl Layout {
         let mut places = Vec::with_capacity(bricks.all().len());
         let mut chunk_len = vec![0u64];
         for (i, b) in bricks.all().iter().enumerate() {
-            let len = b.values.len() as u64;
+            let len = format.words(b.values.len() as u64);
             if len > cap {
                 return Err(too_large(format!("brick {i}"), len * 4));
             }
@@ -103,7 +108,11 @@ impl Layout {
             chunk_len[chunk] += len;
         }
         if chunk_len.len() > BRICK_BINDINGS as usize {
-            let total: u64 = bricks.all().iter().map(|b| b.values.len() as u64 * 4).sum();
+            let total: u64 = bricks
+                .all()
+                .iter()
+                .map(|b| format.words(b.values.len() as u64) * 4)
+                .sum();
             return Err(too_large("the field's bricks".into(), total));
         }
 
@@ -167,6 +176,7 @@ impl Layout {
             depth: part.depth(),
             places,
             chunk_len,
+            format,
             macros,
         })
     }

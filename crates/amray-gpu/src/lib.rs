@@ -7,6 +7,12 @@
 //! - Bricks live in storage buffers (see `layout` for why not a texture atlas), split
 //!   over up to four bindings when a field exceeds one binding; the kD-tree is flattened
 //!   into words and planes and traversed per pixel with a fixed stack.
+//! - Bricks are f32 by default, or f16 ([`BrickFormat`], [`GpuOptions::bricks`]): half
+//!   the brick memory, each sample quantised within its brick's range, so that every
+//!   decoded sample is within `2^-12 (1 + 2^-10)` of its brick's range (plus `2^-23` of
+//!   its magnitude) of the f32 value; images then agree with the CPU to 2e-3 of their
+//!   maximum instead of 1e-3 (measured worst 2.4e-4 on data1 and data2; the derivation
+//!   is in the `format` module and at `F16_TOLERANCE` in `tests/gpu_matches_cpu.rs`).
 //! - Uploads are lazy: a brick is uploaded the first time a frame can read it, then kept
 //!   ([`GpuRenderer::uploads`] counts them).
 //! - [`adapter_info`] describes the adapter for `amray info --gpu`.
@@ -16,9 +22,11 @@
 
 mod context;
 mod error;
+mod format;
 mod layout;
 mod renderer;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
+pub use format::BrickFormat;
 pub use renderer::{GpuOptions, GpuRenderer, UploadStats};

@@ -1,7 +1,9 @@
 //! [`GpuRenderer`]: the CPU renderer's partition and bricks, mirrored on the GPU and
 //! rendered by one compute dispatch per frame (`shaders/raycast.wgsl`).
 //!
-//! Bricks are uploaded lazily (the paper's on-demand textures): a brick goes to the GPU
+//! Bricks are stored as f32 or as per-brick-quantised f16 ([`BrickFormat`], chosen in
+//! [`GpuOptions`]; the format module derives the f16 error bound). They are uploaded
+//! lazily (the paper's on-demand textures): a brick goes to the GPU
 //! the first time a frame can read it — every brick whose value range is visible under
 //! the transfer function, or every brick when empty-space skipping is off — and stays
 //! there. The physical model samples two fields: its density bricks and its log10
@@ -20,7 +22,7 @@ use amray::{Centering, Hierarchy, Image};
 
 use crate::context::GpuContext;
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
-use crate::{Error, Result};
+use crate::{BrickFormat, Error, Result};
 
 /// Workgroup edge in pixels (the shader's `@workgroup_size(8, 8)`).
 const WG: u32 = 8;
@@ -64,6 +66,9 @@ pub struct GpuOptions {
     /// Set up rays and traverse in f32 even where the adapter has f64, as on adapters
     /// without it (to measure that path).
     pub f32_setup: bool,
+    /// How brick samples are stored: f32 (the default, exact) or f16 (half the memory,
+    /// within the bound stated on [`BrickFormat`]).
+    pub bricks: BrickFormat,
 }
 
 /// What the renderer has moved to the GPU so far.
@@ -77,6 +82,8 @@ pub struct UploadStats {
     pub seconds: f64,
     /// Bytes of GPU buffers allocated by the renderer (bricks, tree, tables, images).
     pub gpu_bytes: u64,
+    /// The part of `gpu_bytes` in brick buffers (halved by f16 bricks).
+    pub brick_gpu_bytes: u64,
 }
 
 /// One field's bricks in one value space on the GPU.
@@ -205,6 +212,7 @@ impl GpuRenderer {
         let layout = Layout::new(
             cpu.partition(),
             cpu.bricks(&Optics::Projection),
+            options.bricks,
             binding_bytes,
             &adapter,
         )?;
@@ -223,6 +231,10 @@ impl GpuRenderer {
             .replace(
                 "const STACK: u32 = 64u;",
                 &format!("const STACK: u32 = {}u;", layout.depth.max(1)),
+            )
+            .replace(
+                "const F16: bool = false;",
+                &format!("const F16: bool = {};", layout.format == BrickFormat::F16),
             );
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("amray raycast"),
@@ -316,6 +328,11 @@ impl GpuRenderer {
         self.layout.chunk_len.len()
     }
 
+    /// How brick samples are stored.
+    pub fn brick_format(&self) -> BrickFormat {
+        self.layout.format
+    }
+
     /// True when ray setup and traversal run in f64 (the adapter has SHADER_F64).
     pub fn uses_f64(&self) -> bool {
         self.f64
@@ -373,6 +390,7 @@ impl GpuRenderer {
                     .map(|(i, &len)| {
                         let size = (len * 4).max(16).next_multiple_of(16);
                         self.uploads.gpu_bytes += size;
+                        self.uploads.brick_gpu_bytes += size;
                         device.create_buffer(&wgpu::BufferDescriptor {
                             label: Some(&format!("bricks {label} {i}")),
                             size,
@@ -399,7 +417,8 @@ impl GpuRenderer {
         let start = Instant::now();
         // Runs of consecutive bricks in one binding go up in one write.
         let mut i = 0;
-        let mut staged: Vec<f32> = Vec::new();
+        let format = self.layout.format;
+        let mut staged: Vec<u32> = Vec::new();
         while i < missing.len() {
             let first = missing[i];
             let chunk = self.layout.places[first].chunk;
@@ -407,7 +426,7 @@ impl GpuRenderer {
             staged.clear();
             loop {
                 let b = missing[j];
-                staged.extend_from_slice(&bricks.get(b).values);
+                format.encode(&bricks.get(b).values, &mut staged);
                 set.resident[b] = true;
                 self.uploads.bricks += 1;
                 let next = missing.get(j + 1).copied();
@@ -435,6 +454,12 @@ impl GpuRenderer {
             })?;
         self.uploads.seconds += start.elapsed().as_secs_f64();
         Ok(slot)
+    }
+
+    /// Allocate the output buffers of a `width` x `height` frame now rather than in the
+    /// first frame of that size (so that a benchmark times frames, not allocations).
+    pub fn reserve_output(&mut self, width: u32, height: u32) {
+        self.ensure_output(width, height);
     }
 
     fn ensure_output(&mut self, width: u32, height: u32) {

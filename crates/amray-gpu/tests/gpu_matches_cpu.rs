@@ -1,8 +1,10 @@
 //! The GPU renderer against the CPU reference on the synthetic presets: every
 //! combination of transfer function, reconstruction and lens agrees to a max per-pixel
-//! error of 1e-3 of the image's maximum. Also: lazy uploads (bricks go up once and stay
-//! across camera and transfer-function changes), bricks split over several bindings,
-//! and the typed error for a dataset that cannot fit.
+//! error of 1e-3 of the image's maximum with f32 bricks, and of [`F16_TOLERANCE`] with
+//! f16 bricks (whose per-sample bound is checked on every brick sample, without a GPU).
+//! Also: lazy uploads (bricks go up once and stay across camera and transfer-function
+//! changes), f16 halving the brick memory, bricks split over several bindings, and the
+//! typed error for a dataset that cannot fit.
 //!
 //! Runs on whatever adapter exists (Mesa lavapipe in CI). Without one the tests print a
 //! note and pass, unless `AMRAY_REQUIRE_GPU=1`, where a missing adapter fails them.
@@ -14,10 +16,28 @@ use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Centering, Hierarchy, Image};
-use amray_gpu::{Error, GpuContext, GpuOptions, GpuRenderer};
+use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer};
 
 const SIZE: u32 = 96;
+/// f32 bricks: the GPU reads the CPU's samples exactly.
 const TOLERANCE: f32 = 1e-3;
+/// f16 bricks: max per-pixel error (radiance relative to the image's maximum, and
+/// absolute transmittance), 2e-3, twice the f32 tolerance.
+///
+/// Why: each decoded sample is within `2^-12 (1 + 2^-10)` (2.44e-4) of its brick's value
+/// range, plus f32 rounding (`BrickFormat::sample_bound`, checked on every sample in
+/// `f16_decoding_stays_within_its_bound`). A pixel sums emission and absorption of the
+/// samples along its ray, so its error is that fraction of the ranges of the bricks it
+/// crosses, mapped through the transfer function's slope, relative to what the ray
+/// collects: about `2^-12 · slope · (range / value along the ray)`. Measured on data1
+/// and data2 at 96 pixels over every combination below, the worst is 2.39e-4 (data1,
+/// log colormap, nearest, perspective), i.e. those factors together are about 1. The
+/// tolerance leaves a factor 8 for steeper transfer functions and other views (the
+/// log colormap's opacity ramp already rises 1.2 over a quarter of the range). That the
+/// check is not vacuous: f16 errs more than ten times f32 in the same combinations
+/// (`data1_f16_gpu_matches_cpu_within_bound`), and a quantisation one bit coarser breaks
+/// the per-sample bound (`f16_decoding_stays_within_its_bound`).
+const F16_TOLERANCE: f32 = 2e-3;
 
 /// A device, or `None` (with a note) when there is no adapter and none is required.
 fn context() -> Option<GpuContext> {
@@ -49,8 +69,19 @@ fn hierarchy(preset: Preset, centering: Centering) -> Hierarchy {
 }
 
 fn renderer(h: &Hierarchy) -> Option<GpuRenderer> {
+    renderer_with(h, BrickFormat::F32)
+}
+
+fn renderer_with(h: &Hierarchy, bricks: BrickFormat) -> Option<GpuRenderer> {
     let ctx = context()?;
-    Some(GpuRenderer::with_context(ctx, CpuRenderer::new(h, "density").unwrap()).unwrap())
+    let options = GpuOptions {
+        bricks,
+        ..GpuOptions::default()
+    };
+    let cpu = CpuRenderer::new(h, "density").unwrap();
+    let gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
+    assert_eq!(gpu.brick_format(), bricks);
+    Some(gpu)
 }
 
 /// The transfer functions compared: projection, a log-scaled colormap with an
@@ -155,9 +186,17 @@ fn cameras(h: &Hierarchy) -> Vec<(&'static str, Camera, u32)> {
     ]
 }
 
-/// Render every combination on both backends and check the tolerance.
-fn compare_all(gpu: &mut GpuRenderer, h: &Hierarchy, label: &str) {
+/// Render every combination on both backends and check `tolerance`; the errors
+/// (radiance, transmittance) per combination, in order.
+fn compare_all(
+    gpu: &mut GpuRenderer,
+    h: &Hierarchy,
+    label: &str,
+    tolerance: f32,
+) -> Vec<(f32, f32)> {
     let mut worst = 0.0f32;
+    let mut all = Vec::new();
+    let label = format!("{label} {}", gpu.brick_format().name());
     for (tf_name, tf) in tfs() {
         let optics = gpu.optics(&tf).unwrap();
         for interpolation in [Interpolation::Nearest, Interpolation::Trilinear] {
@@ -189,28 +228,145 @@ fn compare_all(gpu: &mut GpuRenderer, h: &Hierarchy, label: &str) {
                     assert!(spread > 1.2, "{label} {tf_name}: one colour ({spread})");
                 }
                 assert!(
-                    rad <= TOLERANCE && tr <= TOLERANCE,
+                    rad <= tolerance && tr <= tolerance,
                     "{label} {tf_name} {interpolation:?} {cam_name}: radiance {rad}, transmittance {tr}"
                 );
                 worst = worst.max(rad).max(tr);
+                all.push((rad, tr));
             }
         }
     }
     eprintln!("{label}: worst error {worst:.2e}");
+    all
 }
 
 #[test]
 fn data1_gpu_matches_cpu() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
     let Some(mut gpu) = renderer(&h) else { return };
-    compare_all(&mut gpu, &h, "data1");
+    compare_all(&mut gpu, &h, "data1", TOLERANCE);
 }
 
 #[test]
 fn data2_gpu_matches_cpu() {
     let h = hierarchy(Preset::Data2, Centering::Cell);
     let Some(mut gpu) = renderer(&h) else { return };
-    compare_all(&mut gpu, &h, "data2");
+    compare_all(&mut gpu, &h, "data2", TOLERANCE);
+}
+
+/// f16 bricks on data1 within [`F16_TOLERANCE`]; and the f16 path is really taken and
+/// the tolerance is not vacuous: f16 errs more than f32 in every combination where f32
+/// is bit-exact (projection and the physical model), and clearly above f32's worst.
+#[test]
+fn data1_f16_gpu_matches_cpu_within_bound() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let Some(mut f16) = renderer_with(&h, BrickFormat::F16) else {
+        return;
+    };
+    let e16 = compare_all(&mut f16, &h, "data1", F16_TOLERANCE);
+    drop(f16);
+    let Some(mut f32) = renderer(&h) else { return };
+    let e32 = compare_all(&mut f32, &h, "data1", TOLERANCE);
+    let worst = |e: &[(f32, f32)]| e.iter().fold(0.0f32, |m, &(r, t)| m.max(r).max(t));
+    let (w16, w32) = (worst(&e16), worst(&e32));
+    eprintln!("data1 worst: f16 {w16:.2e}, f32 {w32:.2e}");
+    assert!(w16 > 10.0 * w32 && w16 > 1e-5, "f16 {w16} vs f32 {w32}");
+    for (i, (a, b)) in e16.iter().zip(&e32).enumerate() {
+        if b.0 == 0.0 {
+            assert!(a.0 > 0.0, "combination {i}: f16 image equals the CPU's");
+        }
+    }
+}
+
+#[test]
+fn data2_f16_gpu_matches_cpu_within_bound() {
+    let h = hierarchy(Preset::Data2, Centering::Cell);
+    let Some(mut gpu) = renderer_with(&h, BrickFormat::F16) else {
+        return;
+    };
+    let e = compare_all(&mut gpu, &h, "data2", F16_TOLERANCE);
+    assert!(
+        e.iter().any(|&(r, _)| r > 1e-5),
+        "f16 indistinguishable from f32"
+    );
+}
+
+/// The per-sample f16 bound (`BrickFormat::sample_bound`) on every sample of every brick
+/// data1 and data2 upload: linear density (projection, the physical model), log10
+/// density (log colormaps) and log10 temperature (the physical model). It is tight (the
+/// worst sample uses more than half of its range term), and a quantisation one bit
+/// coarser (a uniform 2^-10 grid, f16's spacing on [0.5, 1) is 2^-11) breaks it, so this
+/// test can fail. No GPU needed.
+#[test]
+fn f16_decoding_stays_within_its_bound() {
+    for preset in [Preset::Data1, Preset::Data2] {
+        let h = hierarchy(preset, Centering::Cell);
+        let cpu = CpuRenderer::new(&h, "density").unwrap();
+        let log = cpu.optics(&tfs()[1].1).unwrap();
+        let phys = cpu.optics(&physical()).unwrap();
+        let proj = cpu.optics(&TransferFunction::Projection).unwrap();
+        let sets = [
+            ("linear density", cpu.bricks(&proj)),
+            ("log10 density", cpu.bricks(&log)),
+            ("log10 temperature", cpu.secondary_bricks(&phys).unwrap()),
+        ];
+        for (name, bricks) in sets {
+            let (mut used, mut coarse_used) = (0.0f64, 0.0f64);
+            for b in bricks.all() {
+                let bound = BrickFormat::F16.sample_bound(b.min, b.max);
+                let range_term = 2f64.powi(-12) * (b.max as f64 - b.min as f64);
+                let decoded = BrickFormat::F16.round_trip(&b.values);
+                for (&v, &d) in b.values.iter().zip(&decoded) {
+                    let err = (d as f64 - v as f64).abs();
+                    assert!(
+                        err <= bound,
+                        "{preset:?} {name}: {v} decoded as {d}, error {err:e} > {bound:e}"
+                    );
+                    if range_term > 0.0 {
+                        used = used.max(err / range_term);
+                        // One bit fewer than f16 on [0.5, 1): q rounded to 2^-10.
+                        let span = b.max as f64 - b.min as f64;
+                        let q = (v as f64 - b.min as f64) / span;
+                        let coarse = b.min as f64 + (q * 1024.0).round() / 1024.0 * span;
+                        coarse_used = coarse_used.max((coarse - v as f64).abs() / bound);
+                    }
+                }
+            }
+            eprintln!(
+                "{preset:?} {name}: worst f16 error {used:.3} of 2^-12 range; a 2^-10 grid {coarse_used:.2} of the bound"
+            );
+            assert!(used > 0.5, "{preset:?} {name}: bound not tight ({used})");
+            assert!(
+                coarse_used > 1.0,
+                "{preset:?} {name}: coarse fits ({coarse_used})"
+            );
+        }
+    }
+}
+
+/// f16 halves the brick buffers (two samples per word, plus lo and scale per brick).
+#[test]
+fn f16_bricks_halve_brick_memory() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let mut bytes = Vec::new();
+    for format in [BrickFormat::F32, BrickFormat::F16] {
+        let Some(mut gpu) = renderer_with(&h, format) else {
+            return;
+        };
+        let optics = gpu.optics(&TransferFunction::Projection).unwrap();
+        let cam = Camera::overview(h.geometry(), 40.0);
+        gpu.render(&cam, 8, 8, &optics, &RenderOptions::default())
+            .unwrap();
+        let up = gpu.uploads();
+        eprintln!("{}: {up:?}", format.name());
+        assert!(up.brick_gpu_bytes > 0 && up.brick_gpu_bytes < up.gpu_bytes);
+        bytes.push((up.brick_gpu_bytes, up.bytes));
+    }
+    let ratio = bytes[1].0 as f64 / bytes[0].0 as f64;
+    let uploaded = bytes[1].1 as f64 / bytes[0].1 as f64;
+    eprintln!("f16/f32 brick memory {ratio:.4}, uploaded {uploaded:.4}");
+    assert!(ratio > 0.5 && ratio < 0.52, "{ratio}");
+    assert!(uploaded > 0.5 && uploaded < 0.52, "{uploaded}");
 }
 
 #[test]
@@ -285,46 +441,63 @@ fn bricks_upload_once_and_stay_across_frames() {
     assert!(gpu.uploads().gpu_bytes > gpu.uploads().bytes);
 }
 
+/// A field split over several bindings renders as one, with either brick format.
 #[test]
 fn bricks_split_over_bindings_render_the_same() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
-    let Some(ctx) = context() else { return };
-    let cpu = CpuRenderer::new(&h, "density").unwrap();
-    let total: u64 = cpu
-        .bricks(&gpu_optics(&cpu))
-        .all()
-        .iter()
-        .map(|b| b.values.len() as u64 * 4)
-        .sum();
-    // Three bindings' worth: the field must be split, and render exactly as one.
-    let limit = total / 3 + total / 20;
-    let mut split = GpuRenderer::with_options(ctx, cpu, binding_limit(limit)).unwrap();
-    assert!(split.binding_count() >= 3, "{}", split.binding_count());
-    let optics = split.optics(&TransferFunction::Projection).unwrap();
-    let cam = Camera::overview(h.geometry(), 40.0);
-    let opts = RenderOptions::default();
-    let (g, _) = split.render(&cam, 48, 48, &optics, &opts).unwrap();
-    let (c, _) = split.cpu().render(&cam, 48, 48, &optics, &opts).unwrap();
-    let (rad, tr) = errors(&g, &c);
-    assert!(rad <= TOLERANCE && tr <= TOLERANCE, "{rad} {tr}");
-
-    // A tenth of the field per binding cannot fit four bindings: a typed error with
-    // the sizes.
-    let Some(ctx) = context() else { return };
-    let cpu = CpuRenderer::new(&h, "density").unwrap();
-    match GpuRenderer::with_options(ctx, cpu, binding_limit(total / 10)) {
-        Err(e @ Error::TooLarge { .. }) => {
-            let msg = e.to_string();
-            eprintln!("{msg}");
-            assert!(msg.contains(&(total / 10).to_string()), "{msg}");
+    for format in [BrickFormat::F32, BrickFormat::F16] {
+        let Some(ctx) = context() else { return };
+        let cpu = CpuRenderer::new(&h, "density").unwrap();
+        let total: u64 = cpu
+            .bricks(&gpu_optics(&cpu))
+            .all()
+            .iter()
+            .map(|b| format.words(b.values.len() as u64) * 4)
+            .sum();
+        // Three bindings' worth: the field must be split, and render as one (exactly the
+        // CPU's image with f32, and the same f16 image as unsplit).
+        let limit = total / 3 + total / 20;
+        let mut split = GpuRenderer::with_options(ctx, cpu, limits(limit, format)).unwrap();
+        assert!(split.binding_count() >= 3, "{}", split.binding_count());
+        let optics = split.optics(&TransferFunction::Projection).unwrap();
+        let cam = Camera::overview(h.geometry(), 40.0);
+        let opts = RenderOptions::default();
+        let (g, _) = split.render(&cam, 48, 48, &optics, &opts).unwrap();
+        let (c, _) = split.cpu().render(&cam, 48, 48, &optics, &opts).unwrap();
+        let (rad, tr) = errors(&g, &c);
+        let tolerance = match format {
+            BrickFormat::F32 => TOLERANCE,
+            _ => F16_TOLERANCE,
+        };
+        assert!(rad <= tolerance && tr <= tolerance, "{rad} {tr}");
+        if format == BrickFormat::F16 {
+            let Some(mut whole) = renderer_with(&h, format) else {
+                return;
+            };
+            assert_eq!(whole.binding_count(), 1);
+            let (w, _) = whole.render(&cam, 48, 48, &optics, &opts).unwrap();
+            assert_eq!(w.radiance(), g.radiance());
         }
-        other => panic!("expected TooLarge, got {other:?}"),
+
+        // A tenth of the field per binding cannot fit four bindings: a typed error with
+        // the sizes.
+        let Some(ctx) = context() else { return };
+        let cpu = CpuRenderer::new(&h, "density").unwrap();
+        match GpuRenderer::with_options(ctx, cpu, limits(total / 10, format)) {
+            Err(e @ Error::TooLarge { .. }) => {
+                let msg = e.to_string();
+                eprintln!("{msg}");
+                assert!(msg.contains(&(total / 10).to_string()), "{msg}");
+            }
+            other => panic!("expected TooLarge, got {other:?}"),
+        }
     }
 }
 
-fn binding_limit(bytes: u64) -> GpuOptions {
+fn limits(bytes: u64, bricks: BrickFormat) -> GpuOptions {
     GpuOptions {
         max_binding_bytes: Some(bytes),
+        bricks,
         ..GpuOptions::default()
     }
 }

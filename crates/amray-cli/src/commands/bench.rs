@@ -13,6 +13,8 @@ use amray::partition::Partition;
 use amray::render::{CpuRenderer, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 
+use super::gpu::GpuBricks;
+
 /// Arguments of `amray bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -34,6 +36,9 @@ pub struct BenchArgs {
     /// Image height.
     #[arg(long, default_value_t = 700)]
     height: u32,
+    /// GPU brick storage (with `--backend gpu`): f32, or f16 (half the brick memory).
+    #[arg(long, value_enum, default_value_t = GpuBricks::F32)]
+    gpu_bricks: GpuBricks,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -109,7 +114,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         None => Preset::ALL.to_vec(),
     };
     if args.backend == Backend::Gpu {
-        return super::gpu::bench(&presets, args.frames, (args.width, args.height), args.json);
+        return super::gpu::bench(
+            &presets,
+            args.frames,
+            (args.width, args.height),
+            args.gpu_bricks,
+            args.json,
+        );
     }
     let opts = RenderOptions::default();
     let mut results = Vec::new();

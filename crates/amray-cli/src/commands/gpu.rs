@@ -1,5 +1,6 @@
-//! The GPU backend in the CLI: choosing cpu, gpu or auto for `render`, the adapter
-//! report of `info --gpu`, and `bench --backend gpu` (GPU next to CPU in one process).
+//! The GPU backend in the CLI: choosing cpu, gpu or auto for `render` and the GPU's brick
+//! format (`--gpu-bricks f32|f16`), the adapter report of `info --gpu`, and
+//! `bench --backend gpu` (GPU next to CPU in one process).
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -10,7 +11,7 @@ use amray::optics::Optics;
 use amray::render::{CpuRenderer, RenderOptions, RenderStats};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
-use amray_gpu::GpuRenderer;
+use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer};
 
 /// Which renderer draws the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
@@ -24,6 +25,41 @@ pub enum Backend {
     Auto,
 }
 
+/// How the GPU stores brick samples (`--gpu-bricks`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum GpuBricks {
+    /// 32-bit floats: the CPU's samples exactly (images within 1e-3 of their maximum).
+    #[default]
+    F32,
+    /// 16-bit floats quantised per brick: half the brick memory, each sample within
+    /// 2^-12 of its brick's value range (images within 2e-3 of their maximum).
+    F16,
+}
+
+impl GpuBricks {
+    /// The renderer's format.
+    pub fn format(self) -> BrickFormat {
+        match self {
+            GpuBricks::F32 => BrickFormat::F32,
+            GpuBricks::F16 => BrickFormat::F16,
+        }
+    }
+}
+
+/// A GPU renderer of field `field` of `h` whose bricks are stored as `bricks`.
+fn gpu_renderer(h: &Hierarchy, field: &str, bricks: GpuBricks) -> Result<GpuRenderer> {
+    let options = GpuOptions {
+        bricks: bricks.format(),
+        ..GpuOptions::default()
+    };
+    let ctx = GpuContext::new()?;
+    Ok(GpuRenderer::with_options(
+        ctx,
+        CpuRenderer::new(h, field)?,
+        options,
+    )?)
+}
+
 /// A renderer of either kind.
 pub enum AnyRenderer {
     /// CPU.
@@ -33,10 +69,16 @@ pub enum AnyRenderer {
 }
 
 impl AnyRenderer {
-    /// Build the renderer `backend` asks for, saying which one `auto` chose.
-    pub fn new(backend: Backend, h: &Hierarchy, field: &str) -> Result<AnyRenderer> {
+    /// Build the renderer `backend` asks for (a GPU one with `bricks`), saying which one
+    /// `auto` chose.
+    pub fn new(
+        backend: Backend,
+        bricks: GpuBricks,
+        h: &Hierarchy,
+        field: &str,
+    ) -> Result<AnyRenderer> {
         let gpu = || -> Result<AnyRenderer> {
-            let r = GpuRenderer::new(h, field).context("starting the GPU renderer")?;
+            let r = gpu_renderer(h, field, bricks).context("starting the GPU renderer")?;
             Ok(AnyRenderer::Gpu(Box::new(r)))
         };
         let r = match backend {
@@ -53,8 +95,11 @@ impl AnyRenderer {
         if let AnyRenderer::Gpu(g) = &r {
             let rep = &g.context().report;
             println!(
-                "backend gpu: {} ({}, {})",
-                rep.name, rep.backend, rep.driver
+                "backend gpu: {} ({}, {}), {} bricks",
+                rep.name,
+                rep.backend,
+                rep.driver,
+                g.brick_format().name()
             );
         } else if backend == Backend::Auto {
             println!("backend auto: using the CPU");
@@ -108,12 +153,14 @@ struct BenchRow {
     upload_s: f64,
     uploaded_bytes: u64,
     gpu_bytes: u64,
+    brick_gpu_bytes: u64,
     max_error_of_max: f32,
 }
 
 #[derive(Serialize)]
 struct BenchReport {
     backend: &'static str,
+    bricks: &'static str,
     adapter: String,
     adapter_backend: String,
     driver: String,
@@ -139,9 +186,42 @@ fn max_error(gpu: &Image, cpu: &Image) -> f32 {
     if max > 0.0 { diff / max } else { diff }
 }
 
+/// `x` with three significant digits: fps range from 200 on a GPU to 0.002 on a software
+/// adapter, and a fixed number of decimals would print the slow ones as 0.00.
+fn sig3(x: f64) -> String {
+    let digits = if x > 0.0 && x.is_finite() {
+        (2 - x.abs().log10().floor() as i32).max(0) as usize
+    } else {
+        0
+    };
+    format!("{x:.digits$}")
+}
+
+/// Render `frames` timed frames; the first one's image, seconds and samples in all.
+fn timed(
+    frames: u32,
+    mut render: impl FnMut() -> Result<(Image, RenderStats)>,
+) -> Result<(Image, f64, u64)> {
+    let (first, s) = render()?;
+    let (mut seconds, mut samples) = (s.seconds, s.samples);
+    for _ in 1..frames {
+        let (_, s) = render()?;
+        seconds += s.seconds;
+        samples += s.samples;
+    }
+    Ok((first, seconds, samples))
+}
+
 /// `amray bench --backend gpu`: per preset and image size, GPU fps next to CPU fps in
-/// this process, the one-time brick upload, GPU memory, and the images' agreement.
-pub fn bench(presets: &[Preset], frames: u32, size: (u32, u32), json: bool) -> Result<()> {
+/// this process, the one-time brick upload, GPU memory (all of it, and the bricks'), and
+/// the images' agreement.
+pub fn bench(
+    presets: &[Preset],
+    frames: u32,
+    size: (u32, u32),
+    bricks: GpuBricks,
+    json: bool,
+) -> Result<()> {
     let opts = RenderOptions::default();
     let mut sizes = vec![size];
     if size != (1920, 1080) {
@@ -151,28 +231,29 @@ pub fn bench(presets: &[Preset], frames: u32, size: (u32, u32), json: bool) -> R
     let mut adapter = None;
     for &preset in presets {
         let h = preset.generate(&SynthOptions::default())?;
-        let mut gpu = GpuRenderer::new(&h, "density").context("starting the GPU renderer")?;
+        let mut gpu = gpu_renderer(&h, "density", bricks).context("starting the GPU renderer")?;
         if adapter.is_none() {
             let r = gpu.context().report.clone();
             if !json {
                 print!("{r}");
+                println!("bricks:       {}", bricks.format().name());
             }
             adapter = Some(r);
         }
         let optics = gpu.optics(&super::bench::bench_tf())?;
         let camera = Camera::overview(h.geometry(), 40.0);
+        // Warm-up: a tiny frame uploads every brick the transfer function can show (which
+        // bricks does not depend on the camera or size), builds the CPU side's bricks in
+        // its value space and compiles the pipeline, without costing a full frame (a
+        // data3 frame on a software adapter takes minutes).
+        gpu.render(&camera, 16, 16, &optics, &opts)?;
         for &(w, hgt) in &sizes {
-            // The first frame uploads the bricks it needs; it is not timed as a frame.
-            let (g_img, _) = gpu.render(&camera, w, hgt, &optics, &opts)?;
-            let (c_img, _) = gpu.cpu().render(&camera, w, hgt, &optics, &opts)?;
-            let (mut g_s, mut g_samples, mut c_s) = (0.0, 0u64, 0.0);
-            for _ in 0..frames {
-                let (_, s) = gpu.render(&camera, w, hgt, &optics, &opts)?;
-                g_s += s.seconds;
-                g_samples += s.samples;
-                let (_, s) = gpu.cpu().render(&camera, w, hgt, &optics, &opts)?;
-                c_s += s.seconds;
-            }
+            gpu.reserve_output(w, hgt);
+            let (g_img, g_s, g_samples) =
+                timed(frames, || Ok(gpu.render(&camera, w, hgt, &optics, &opts)?))?;
+            let (c_img, c_s, _) = timed(frames, || {
+                Ok(gpu.cpu().render(&camera, w, hgt, &optics, &opts)?)
+            })?;
             let up = gpu.uploads();
             let row = BenchRow {
                 preset: preset.name(),
@@ -185,22 +266,25 @@ pub fn bench(presets: &[Preset], frames: u32, size: (u32, u32), json: bool) -> R
                 upload_s: up.seconds,
                 uploaded_bytes: up.bytes,
                 gpu_bytes: up.gpu_bytes,
+                brick_gpu_bytes: up.brick_gpu_bytes,
                 max_error_of_max: max_error(&g_img, &c_img),
             };
             if !json {
                 println!(
-                    "{:<6} {:>4}x{:<4} | gpu {:>8.2} fps {:>8.1} Msamples/s | cpu {:>7.2} fps | gpu/cpu {:>5.2} | \
-                     upload {:.3} s ({:.1} MB) | GPU memory {:.1} MB | max error {:.1e}",
+                    "{:<6} {:>4}x{:<4} | gpu {:>8} fps {:>8.2} Msamples/s | cpu {:>8} fps | gpu/cpu {:>5.2} | \
+                     upload {:.3} s ({:.1} MB) | GPU memory {:.1} MB (bricks {} {:.1} MB) | max error {:.1e}",
                     row.preset,
                     w,
                     hgt,
-                    row.gpu_fps,
+                    sig3(row.gpu_fps),
                     row.gpu_msamples_per_s,
-                    row.cpu_fps,
+                    sig3(row.cpu_fps),
                     row.gpu_over_cpu,
                     row.upload_s,
                     row.uploaded_bytes as f64 / 1e6,
                     row.gpu_bytes as f64 / 1e6,
+                    bricks.format().name(),
+                    row.brick_gpu_bytes as f64 / 1e6,
                     row.max_error_of_max
                 );
             }
@@ -211,6 +295,7 @@ pub fn bench(presets: &[Preset], frames: u32, size: (u32, u32), json: bool) -> R
         let a = adapter.context("no preset was benchmarked")?;
         let report = BenchReport {
             backend: "gpu",
+            bricks: bricks.format().name(),
             adapter: a.name,
             adapter_backend: a.backend,
             driver: format!("{} ({})", a.driver, a.driver_info),
@@ -222,4 +307,18 @@ pub fn bench(presets: &[Preset], frames: u32, size: (u32, u32), json: bool) -> R
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig3;
+
+    #[test]
+    fn fps_keep_three_significant_digits() {
+        assert_eq!(sig3(212.44), "212");
+        assert_eq!(sig3(1.5), "1.50");
+        assert_eq!(sig3(0.0031234), "0.00312");
+        assert_eq!(sig3(0.0), "0");
+        assert_eq!(sig3(f64::INFINITY), "inf");
+    }
 }

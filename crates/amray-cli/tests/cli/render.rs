@@ -151,3 +151,59 @@ fn bad_requests_fail_clearly_without_output() {
         "nothing written"
     );
 }
+
+/// `--backend gpu --gpu-bricks f16`: the GPU says which bricks it used and the image is
+/// the CPU's within the f16 tolerance (2e-3 of the maximum), yet not identical to it (the
+/// f16 path is taken). Skipped without an adapter unless `AMRAY_REQUIRE_GPU=1`.
+#[test]
+fn gpu_f16_bricks_render_close_to_the_cpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            "--synth",
+            "data1",
+            "--tf",
+            "projection",
+            "--view",
+            "z",
+            "--width",
+            "32",
+            "-o",
+        ];
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        (amray(&args), out)
+    };
+    let (cpu, cpu_path) = render("cpu.npy", &[]);
+    assert!(cpu.status.success());
+    let (gpu, gpu_path) = render("gpu.npy", &["--backend", "gpu", "--gpu-bricks", "f16"]);
+    if !gpu.status.success() {
+        let err = String::from_utf8_lossy(&gpu.stderr);
+        assert!(
+            std::env::var("AMRAY_REQUIRE_GPU").as_deref() != Ok("1"),
+            "AMRAY_REQUIRE_GPU=1 but the GPU render failed: {err}"
+        );
+        assert!(err.contains("no GPU adapter"), "{err}");
+        eprintln!("note: skipping, no adapter: {err}");
+        return;
+    }
+    let stdout = String::from_utf8_lossy(&gpu.stdout);
+    assert!(stdout.contains("f16 bricks"), "{stdout}");
+    let (shape, c) = read_npy(&cpu_path);
+    let (gpu_shape, g) = read_npy(&gpu_path);
+    assert_eq!(shape, gpu_shape);
+    let max = c.iter().fold(0.0f32, |m, &v| m.max(v));
+    let err = c
+        .iter()
+        .zip(&g)
+        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()))
+        / max;
+    eprintln!("f16 vs cpu: {err:.2e} of max {max}");
+    assert!(err > 0.0 && err <= 2e-3, "{err}");
+
+    let (bad, _) = render("bad.npy", &["--backend", "gpu", "--gpu-bricks", "f64"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("f64"));
+}
