@@ -2,6 +2,7 @@
 //! so that overlap and nesting checks cost O(n) instead of O(n²) on large hierarchies.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use super::IBox;
 
@@ -10,7 +11,7 @@ use super::IBox;
 #[derive(Debug)]
 pub struct BoxIndex {
     bin: i64,
-    bins: HashMap<[i64; 3], Vec<usize>>,
+    bins: HashMap<[i64; 3], Vec<usize>, BuildHasherDefault<BinHasher>>,
     /// Boxes spanning more than [`MAX_BINS_PER_BOX`] bins: returned by every query, so
     /// that one long thin box cannot make the index huge.
     oversize: Vec<usize>,
@@ -28,7 +29,8 @@ impl BoxIndex {
             .collect();
         edges.sort_unstable();
         let bin = edges.get(edges.len() / 2).copied().unwrap_or(1).max(1);
-        let mut bins: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+        let mut bins: HashMap<[i64; 3], Vec<usize>, BuildHasherDefault<BinHasher>> =
+            HashMap::default();
         let mut oversize = Vec::new();
         for (i, b) in boxes.iter().enumerate() {
             if b.is_empty() {
@@ -76,10 +78,19 @@ impl BoxIndex {
 
     /// Indices of boxes that may intersect `q`, sorted and without repeats.
     pub fn candidates(&self, q: &IBox) -> Vec<usize> {
+        let mut out = Vec::new();
+        self.candidates_into(q, &mut out);
+        out
+    }
+
+    /// [`candidates`](Self::candidates) into `out` (cleared first), so that a loop of
+    /// queries can reuse one buffer.
+    pub fn candidates_into(&self, q: &IBox, out: &mut Vec<usize>) {
+        out.clear();
         if q.is_empty() {
-            return Vec::new();
+            return;
         }
-        let mut out = self.oversize.clone();
+        out.extend_from_slice(&self.oversize);
         let r = Self::bin_range(self.bin, q);
         let nbins = r.num_cells().unwrap_or(u64::MAX);
         if nbins > self.bins.len() as u64 {
@@ -99,7 +110,45 @@ impl BoxIndex {
         }
         out.sort_unstable();
         out.dedup();
-        out
+    }
+}
+
+/// The multiply-add hash of `rustc-hash` 2 (rustc's own), with its final rotation so
+/// that the low bits the table indexes by depend on every input bit. SipHash made the
+/// lookups the largest cost of a query, and its defence against chosen colliding keys
+/// buys little here: the keys are bins of the hierarchy's own boxes.
+#[derive(Default)]
+struct BinHasher(u64);
+
+impl BinHasher {
+    fn add(&mut self, v: u64) {
+        self.0 = self.0.wrapping_add(v).wrapping_mul(0xf135_7aea_2e62_a9c5);
+    }
+}
+
+impl Hasher for BinHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut w = [0u8; 8];
+            w[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(w));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.add(v);
+    }
+
+    fn write_i64(&mut self, v: i64) {
+        self.add(v as u64);
+    }
+
+    fn write_usize(&mut self, v: usize) {
+        self.add(v as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0.rotate_left(26)
     }
 }
 
