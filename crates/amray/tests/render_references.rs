@@ -58,6 +58,7 @@ fn opts(interp: Interpolation, step: f64) -> RenderOptions {
         interpolation: interp,
         termination: 1.0,
         skip_empty: true,
+        ..RenderOptions::default()
     }
 }
 

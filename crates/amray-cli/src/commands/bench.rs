@@ -10,7 +10,7 @@ use amray::camera::Camera;
 use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::partition::Partition;
-use amray::render::{CpuRenderer, RenderOptions};
+use amray::render::{CpuRenderer, Kernel, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 
 use super::gpu::GpuBricks;
@@ -77,6 +77,13 @@ struct PresetResult {
     /// Time per sample of the physical model over that of the colormap (issue 4 asks
     /// for at most 1.5).
     physical_cost_ratio: f64,
+    /// The colormap frames again with the one-sample-at-a-time loop (`Kernel::Scalar`),
+    /// the baseline of the packet loop (same images, bit for bit).
+    scalar_fps: f64,
+    /// `fps / scalar_fps`: what the packet loop gains over it in this run.
+    packets_speedup: f64,
+    /// The CPU sample loop `fps` was measured with.
+    kernel: &'static str,
 }
 
 /// The physical model for the speed comparison: the default filters and table, with
@@ -141,6 +148,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             println!(
                 "{:<6} physical TF: {:>6.2} fps {:>7.1} Msamples/s, {:.2}x the colormap's time per sample",
                 "", r.physical_fps, r.physical_msamples_per_s, r.physical_cost_ratio
+            );
+            println!(
+                "{:<6} {} loop {:.2}x the scalar loop ({:.2} fps)",
+                "", r.kernel, r.packets_speedup, r.scalar_fps
             );
         }
         results.push(r);
@@ -213,10 +224,18 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     let (p_all, pn_all) = time_frames(&physical, &all, 1)?;
     debug_assert_eq!(n_all, pn_all);
     let cost_ratio = (p_all / pn_all.max(1) as f64) / (c_all / n_all.max(1) as f64);
+    let scalar = RenderOptions {
+        kernel: Kernel::Scalar,
+        ..*opts
+    };
+    let (s_seconds, _) = time_frames(&optics, &scalar, args.frames)?;
     Ok(PresetResult {
         physical_fps: args.frames as f64 / p_seconds,
         physical_msamples_per_s: p_samples as f64 / p_seconds / 1e6,
         physical_cost_ratio: cost_ratio,
+        scalar_fps: args.frames as f64 / s_seconds,
+        packets_speedup: s_seconds / seconds,
+        kernel: amray::render::cpu::packet_kernel_name(),
         preset: preset.name(),
         patches: h.num_patches(),
         cells: h.levels().iter().map(|l| l.num_cells()).sum(),

@@ -5,5 +5,5 @@ pub mod cpu;
 mod options;
 mod renderer;
 
-pub use options::{Interpolation, RenderOptions, RenderStats};
+pub use options::{Interpolation, Kernel, RenderOptions, RenderStats};
 pub use renderer::CpuRenderer;

@@ -13,6 +13,17 @@ pub enum Interpolation {
     Trilinear,
 }
 
+/// Which CPU sample loop runs. Both give bit-identical images; the choice exists to
+/// measure one against the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// Eight samples at a time with AVX2 where the CPU has it, else one at a time.
+    #[default]
+    Packets,
+    /// One sample at a time (the reference loop).
+    Scalar,
+}
+
 /// Sampling settings of a render.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -25,6 +36,9 @@ pub struct RenderOptions {
     pub termination: f64,
     /// Skip blocks whose value range is invisible under the transfer function.
     pub skip_empty: bool,
+    /// The CPU sample loop (not part of a scene: it does not change the image).
+    #[serde(skip)]
+    pub kernel: Kernel,
 }
 
 impl Default for RenderOptions {
@@ -34,6 +48,7 @@ impl Default for RenderOptions {
             interpolation: Interpolation::Trilinear,
             termination: 0.99,
             skip_empty: true,
+            kernel: Kernel::Packets,
         }
     }
 }

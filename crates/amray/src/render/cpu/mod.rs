@@ -2,12 +2,21 @@
 //! traversal, per-level steps with an exact last interval, early termination and
 //! block-level empty-space skipping. Output is deterministic: every pixel is computed
 //! independently of how tiles are scheduled.
+//!
+//! Two sample loops march a block: `Path::run` (one sample at a time, the reference) and,
+//! on x86-64 CPUs with AVX2, `avx2` (eight samples per packet), chosen per block visit
+//! by [`RenderOptions::kernel`]. They give bit-identical images (tests/render_kernels.rs).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::{Interpolation, RenderOptions, RenderStats};
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod lanes;
+
+use super::{Interpolation, Kernel, RenderOptions, RenderStats};
 use crate::brick::{Bricks, MACRO_SHIFT};
 use crate::camera::Frame;
 use crate::integrator::{RayState, Segment};
@@ -101,6 +110,16 @@ impl<'a> Volume<'a> {
             pruned,
         }
     }
+}
+
+/// The sample loop [`Kernel::Packets`] runs on this CPU: `"avx2"` (eight samples at a
+/// time) or `"scalar"`.
+pub fn packet_kernel_name() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return "avx2";
+    }
+    "scalar"
 }
 
 /// Render `volume` through `frame`.
@@ -256,18 +275,7 @@ fn march(
     let (prob_lo, _) = part.domain_bounds();
     let centred = volume.bricks.centering() == Centering::Cell;
     let shift = if centred { 0.5 } else { 0.0 };
-    // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
-    let c0 = [0, 1, 2].map(|a| (o[a] - prob_lo[a]) / dx[a] - brick.samples.lo[a] as f64 - shift);
-    let cd = [0, 1, 2].map(|a| d[a] / dx[a]);
-    let n = ceil_count((t1 - t0) / h);
-    let path = Path {
-        start: [0, 1, 2].map(|a| (c0[a] + (t0 + 0.5 * h) * cd[a]) as f32),
-        step: [0, 1, 2].map(|a| (h * cd[a]) as f32),
-        n,
-        h: h as f32,
-        last_mid: [0, 1, 2].map(|a| (c0[a] + 0.5 * (t0 + (n - 1) as f64 * h + t1) * cd[a]) as f32),
-        last_dt: (t1 - (t0 + (n - 1) as f64 * h)) as f32,
-    };
+    let path = Path::new(o, d, prob_lo, dx, brick.samples.lo, shift, (t0, t1), h);
     let (values, dims) = (&brick.values[..], brick.dims());
     let nearest = opts.interpolation == Interpolation::Nearest && centred;
     let skip = Skip {
@@ -278,6 +286,21 @@ fn march(
         },
         dims: brick.macros.dims,
     };
+    #[cfg(target_arch = "x86_64")]
+    if opts.kernel == Kernel::Packets {
+        let prepared = avx2::Prepared {
+            path: &path,
+            skip: &skip,
+            values,
+            secondary: volume.secondary.map(|s| &s.get(v.block).values[..]),
+            dims,
+            nearest,
+            stop_below,
+        };
+        if let Some(counts) = avx2::march(volume.optics, &prepared, ray) {
+            return counts;
+        }
+    }
     // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
     // either and the grey colormap case needs one exponential per sample.
     match (volume.optics, nearest) {
@@ -596,6 +619,43 @@ struct Path {
 }
 
 impl Path {
+    /// The samples of the ray `o + t d` over `t0..t1` in a brick of a level with cell
+    /// size `dx` whose first sample has index `lo` (`shift`: 0.5 for cell centres).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn new(
+        o: [f64; 3],
+        d: [f64; 3],
+        prob_lo: [f64; 3],
+        dx: [f64; 3],
+        lo: [i64; 3],
+        shift: f64,
+        (t0, t1): (f64, f64),
+        h: f64,
+    ) -> Path {
+        let n = ceil_count((t1 - t0) / h);
+        let t_first = t0 + 0.5 * h;
+        let t_last = 0.5 * (t0 + (n - 1) as f64 * h + t1);
+        let mut p = Path {
+            start: [0.0; 3],
+            step: [0.0; 3],
+            n,
+            h: h as f32,
+            last_mid: [0.0; 3],
+            last_dt: (t1 - (t0 + (n - 1) as f64 * h)) as f32,
+        };
+        // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample. Loops
+        // over axes rather than `array::map`, which stays a call in this per-block path.
+        for a in 0..3 {
+            let c0 = (o[a] - prob_lo[a]) / dx[a] - lo[a] as f64 - shift;
+            let cd = d[a] / dx[a];
+            p.start[a] = (c0 + t_first * cd) as f32;
+            p.step[a] = (h * cd) as f32;
+            p.last_mid[a] = (c0 + t_last * cd) as f32;
+        }
+        p
+    }
+
     /// Shade every sample of the block, jumping over runs of samples whose macrocell is
     /// invisible; returns the samples reconstructed and the sample positions skipped.
     #[inline(always)]

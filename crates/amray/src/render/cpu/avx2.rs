@@ -1,0 +1,418 @@
+//! The block march of [`Path::run`] eight samples at a time on AVX2, chosen at run time
+//! when the CPU has it. Each lane computes its sample with the scalar path's operations
+//! in the scalar order (see `lanes`), and compositing stays sequential, so the image is
+//! bit-identical to the scalar march's; only the instruction count per sample changes.
+//!
+//! Samples inside a packet whose macrocell is invisible are computed rather than skipped:
+//! an invisible sample has zero emission and zero extinction, so it composites as the
+//! identity (`L + T·0`, `T·e^0 = T·1`) and the image is the same. Runs of invisible
+//! samples that start a packet are still jumped over as in the scalar march.
+
+use std::arch::x86_64::*;
+
+use super::lanes::{
+    emitted, exp_neg, gather, lanes, lanes_i32, lerp, limit, linear_index, splat, truncate,
+};
+use super::{Path, Skip};
+use crate::integrator::RayState;
+use crate::optics::Optics;
+use crate::optics::physical::PhysicalOptics;
+
+/// Samples per packet.
+const WIDTH: usize = 8;
+
+/// What the packet march needs of one block visit, prepared by `march`.
+pub(super) struct Prepared<'a> {
+    pub path: &'a Path,
+    pub skip: &'a Skip<'a>,
+    pub values: &'a [f32],
+    /// The physical model's `log10 T` bricks, laid out as `values`.
+    pub secondary: Option<&'a [f32]>,
+    pub dims: [usize; 3],
+    pub nearest: bool,
+    pub stop_below: f32,
+}
+
+/// March one block with AVX2 packets, or `None` when this visit needs the scalar march
+/// (no AVX2, a brick or a path too large for 32-bit lane arithmetic, or physical optics
+/// without temperature bricks).
+#[inline]
+pub(super) fn march(optics: &Optics, v: &Prepared, ray: &mut RayState) -> Option<(u64, u64)> {
+    if !std::is_x86_feature_detected!("avx2") {
+        return None;
+    }
+    // Lane indices and sample counters are i32, sample numbers exact in f32.
+    if v.values.len() >= (i32::MAX as usize) / 2 || v.path.n >= 1 << 24 {
+        return None;
+    }
+    let shade = match optics {
+        Optics::Projection => Shade::Emit,
+        Optics::Table(t) => {
+            let (lo, inv_span) = t.mapping();
+            Shade::Grey {
+                entries: t.entries().as_flattened(),
+                lo,
+                inv_span,
+            }
+        }
+        Optics::Physical(p) => {
+            let temperature = v.secondary?;
+            if temperature.len() != v.values.len() {
+                return None;
+            }
+            Shade::Physical {
+                optics: p,
+                temperature,
+            }
+        }
+    };
+    let brick = BrickLanes::new(v.values, v.dims);
+    // SAFETY: AVX2 is present (checked above); `brick` indices stay inside `values`
+    // (and the same-length temperature array) by construction, see `BrickLanes`.
+    Some(unsafe {
+        if v.nearest {
+            run::<true>(v, &brick, &shade, ray)
+        } else {
+            run::<false>(v, &brick, &shade, ray)
+        }
+    })
+}
+
+/// How samples shade, with the data each way needs.
+enum Shade<'a> {
+    Emit,
+    Grey {
+        entries: &'a [f32],
+        lo: f32,
+        inv_span: f32,
+    },
+    Physical {
+        optics: &'a PhysicalOptics,
+        temperature: &'a [f32],
+    },
+}
+
+/// A brick's shape for lane arithmetic: strides, the clamp bounds of coordinates and of
+/// lower corners, and the neighbour offsets of a trilinear look-up. Every coordinate is
+/// limited to `[0, dims − 1]` and every lower corner to `dims − 2` (0 on one-sample
+/// axes, where the neighbour offset is 0), so every index read is below
+/// `dims[0]·dims[1]·dims[2] = values.len()`.
+struct BrickLanes<'a> {
+    values: &'a [f32],
+    sy: i32,
+    sz: i32,
+    max_c: [f32; 3],
+    corner: [i32; 3],
+    offsets: [i32; 8],
+}
+
+impl<'a> BrickLanes<'a> {
+    fn new(values: &'a [f32], dims: [usize; 3]) -> BrickLanes<'a> {
+        assert_eq!(values.len(), dims[0] * dims[1] * dims[2]);
+        let (sy, sz) = (dims[0] as i32, (dims[0] * dims[1]) as i32);
+        let step = [
+            i32::from(dims[0] > 1),
+            if dims[1] > 1 { sy } else { 0 },
+            if dims[2] > 1 { sz } else { 0 },
+        ];
+        let [x, y, z] = step;
+        BrickLanes {
+            values,
+            sy,
+            sz,
+            max_c: [0, 1, 2].map(|a| (dims[a] - 1) as f32),
+            corner: [0, 1, 2].map(|a| (dims[a] as i32 - 2).max(0)),
+            offsets: [0, x, y, y + x, z, z + x, z + y, z + y + x],
+        }
+    }
+}
+
+/// Eight located samples: corners (for macrocell tests), the base index and weights.
+struct At {
+    q: [__m256i; 3],
+    base: __m256i,
+    f: [__m256; 3],
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At {
+    let mut q = [_mm256_setzero_si256(); 3];
+    let mut f = [_mm256_setzero_ps(); 3];
+    for a in 0..3 {
+        if NEAREST {
+            q[a] = truncate(limit(_mm256_add_ps(c[a], splat(0.5)), splat(b.max_c[a])));
+        } else {
+            let v = limit(c[a], splat(b.max_c[a]));
+            q[a] = _mm256_min_epi32(truncate(v), _mm256_set1_epi32(b.corner[a]));
+            f[a] = _mm256_sub_ps(v, _mm256_cvtepi32_ps(q[a]));
+        }
+    }
+    At {
+        base: linear_index(q, b.sy, b.sz),
+        q,
+        f,
+    }
+}
+
+/// The reconstructed value of `values` (laid out as the brick) at eight samples.
+///
+/// # Safety
+/// `values.len()` must equal the brick's, and `at` must come from [`locate`] on it.
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn fetch<const NEAREST: bool>(values: &[f32], b: &BrickLanes, at: &At) -> __m256 {
+    debug_assert_eq!(values.len(), b.values.len());
+    // SAFETY: see `BrickLanes`: every index `base + offset` is inside the brick.
+    unsafe {
+        let base = &lanes_i32(at.base);
+        if NEAREST {
+            return gather(values, base, 0);
+        }
+        // Written out: closures in target-feature functions stay calls.
+        let o = &b.offsets;
+        let [fx, fy, fz] = at.f;
+        let x00 = lerp(gather(values, base, o[0]), gather(values, base, o[1]), fx);
+        let x10 = lerp(gather(values, base, o[2]), gather(values, base, o[3]), fx);
+        let x01 = lerp(gather(values, base, o[4]), gather(values, base, o[5]), fx);
+        let x11 = lerp(gather(values, base, o[6]), gather(values, base, o[7]), fx);
+        lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
+    }
+}
+
+/// Eight segments: radiance and transmittance per channel, one vector per channel.
+struct Segments {
+    radiance: [__m256; 3],
+    transmittance: [__m256; 3],
+    /// The same transmittance in every channel.
+    grey: bool,
+}
+
+/// Shade eight located samples over length `dt`, as the scalar `Shade` impls do.
+///
+/// # Safety
+/// As [`fetch`], for the brick's values and the temperature bricks.
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn shade<const NEAREST: bool>(s: &Shade, b: &BrickLanes, at: &At, dt: __m256) -> Segments {
+    // SAFETY: forwarded from the caller.
+    let v = unsafe { fetch::<NEAREST>(b.values, b, at) };
+    match s {
+        Shade::Emit => Segments {
+            radiance: [_mm256_mul_ps(v, dt); 3],
+            transmittance: [splat(1.0); 3],
+            grey: true,
+        },
+        Shade::Grey {
+            entries,
+            lo,
+            inv_span,
+        } => {
+            // `Table::position` and `Table::lookup`.
+            let t = _mm256_mul_ps(_mm256_sub_ps(v, splat(*lo)), splat(*inv_span));
+            let t = _mm256_min_ps(_mm256_max_ps(t, _mm256_setzero_ps()), splat(1.0));
+            let last = (entries.len() / 4 - 1) as f32;
+            let x = _mm256_mul_ps(t, splat(last));
+            let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(entries.len() as i32 / 4 - 2));
+            let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+            let i4 = &lanes_i32(_mm256_slli_epi32::<2>(i));
+            // SAFETY: `i ≤ entries − 2`, so `4i + 7` is inside the flattened table.
+            let [r, g, b, k] = unsafe {
+                [
+                    lerp(gather(entries, i4, 0), gather(entries, i4, 4), f),
+                    lerp(gather(entries, i4, 1), gather(entries, i4, 5), f),
+                    lerp(gather(entries, i4, 2), gather(entries, i4, 6), f),
+                    lerp(gather(entries, i4, 3), gather(entries, i4, 7), f),
+                ]
+            };
+            let tau = _mm256_mul_ps(k, dt);
+            let tr = exp_neg(tau);
+            let w = emitted(tr, k, tau, dt);
+            Segments {
+                radiance: [
+                    _mm256_mul_ps(r, w),
+                    _mm256_mul_ps(g, w),
+                    _mm256_mul_ps(b, w),
+                ],
+                transmittance: [tr; 3],
+                grey: true,
+            }
+        }
+        Shade::Physical {
+            optics,
+            temperature,
+        } => {
+            // SAFETY: forwarded from the caller (same layout as the brick).
+            let log_t = unsafe { fetch::<NEAREST>(temperature, b, at) };
+            // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
+            let rho = _mm256_max_ps(v, _mm256_setzero_ps());
+            let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
+            let table = optics.colours();
+            let (lo, inv_step, last) = table.mapping();
+            let entries = table.entries().as_flattened();
+            let x = _mm256_mul_ps(_mm256_sub_ps(log_t, splat(lo)), splat(inv_step));
+            let x = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), splat(last));
+            let n = (entries.len() / 3) as i32;
+            let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(n - 2));
+            let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+            let i3 = &lanes_i32(_mm256_mullo_epi32(i, _mm256_set1_epi32(3)));
+            let e = _mm256_mul_ps(rho, splat(optics.emission_per_density()));
+            let k = optics.extinction_per_density();
+            let mut out = Segments {
+                radiance: [_mm256_setzero_ps(); 3],
+                transmittance: [_mm256_setzero_ps(); 3],
+                grey: false,
+            };
+            for (c, &kc) in k.iter().enumerate() {
+                // SAFETY: `i ≤ entries − 2`, so `3i + 5` is inside the flattened table.
+                let colour = unsafe {
+                    lerp(
+                        gather(entries, i3, c as i32),
+                        gather(entries, i3, 3 + c as i32),
+                        f,
+                    )
+                };
+                let kc = _mm256_mul_ps(splat(kc), rho);
+                let tau = _mm256_mul_ps(kc, dt);
+                let tr = exp_neg(tau);
+                let w = emitted(tr, kc, tau, dt);
+                out.radiance[c] = _mm256_mul_ps(_mm256_mul_ps(colour, e), w);
+                out.transmittance[c] = tr;
+            }
+            out
+        }
+    }
+}
+
+/// Composite the first `m` of eight segments in order, as `RayState::apply` does; true
+/// when the ray became opaque (then only the samples up to that one count).
+#[inline]
+#[target_feature(enable = "avx2")]
+fn composite(ray: &mut RayState, s: &Segments, m: usize, stop_below: f32, taken: &mut u64) -> bool {
+    let r = [
+        lanes(s.radiance[0]),
+        lanes(s.radiance[1]),
+        lanes(s.radiance[2]),
+    ];
+    // The ray in locals, written back once: stores to `ray` inside the loop would be
+    // kept, since `ray` may alias nothing the compiler can prove.
+    let mut l = ray.radiance;
+    let [a, b, c] = ray.transmittance;
+    let mut opaque = false;
+    if s.grey && a == b && b == c {
+        // One transmittance for all channels (grey extinction on a ray that has seen
+        // only grey extinction): the same products as three, a third of the work.
+        let t = lanes(s.transmittance[0]);
+        let mut tr = a;
+        for k in 0..m {
+            l[0] += tr * r[0][k];
+            l[1] += tr * r[1][k];
+            l[2] += tr * r[2][k];
+            tr *= t[k];
+            *taken += 1;
+            if tr < stop_below {
+                opaque = true;
+                break;
+            }
+        }
+        ray.transmittance = [tr; 3];
+    } else {
+        let t = [
+            lanes(s.transmittance[0]),
+            lanes(s.transmittance[1]),
+            lanes(s.transmittance[2]),
+        ];
+        let mut tr = [a, b, c];
+        for k in 0..m {
+            for c in 0..3 {
+                l[c] += tr[c] * r[c][k];
+                tr[c] *= t[c][k];
+            }
+            *taken += 1;
+            let most = if tr[0] > tr[1] { tr[0] } else { tr[1] };
+            if (if most > tr[2] { most } else { tr[2] }) < stop_below {
+                opaque = true;
+                break;
+            }
+        }
+        ray.transmittance = tr;
+    }
+    ray.radiance = l;
+    opaque
+}
+
+/// Sample positions and lengths of samples `i..i + 8` of the block, as `Path::run` computes
+/// them: `start + k·step` over `h` for `k < n − 1`, then the exact last interval.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn packet(p: &Path, i: u64) -> ([__m256; 3], __m256) {
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let k = _mm256_add_epi32(_mm256_set1_epi32(i as i32), lane);
+    let f = _mm256_cvtepi32_ps(k);
+    let last = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, _mm256_set1_epi32(p.n as i32 - 1)));
+    let mut c = [_mm256_setzero_ps(); 3];
+    for (a, c) in c.iter_mut().enumerate() {
+        let regular = _mm256_add_ps(splat(p.start[a]), _mm256_mul_ps(f, splat(p.step[a])));
+        *c = _mm256_blendv_ps(regular, splat(p.last_mid[a]), last);
+    }
+    (c, _mm256_blendv_ps(splat(p.h), splat(p.last_dt), last))
+}
+
+/// Lane 0 of three integer vectors.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn first_corner(q: &[__m256i; 3]) -> [usize; 3] {
+    [
+        _mm256_cvtsi256_si32(q[0]) as usize,
+        _mm256_cvtsi256_si32(q[1]) as usize,
+        _mm256_cvtsi256_si32(q[2]) as usize,
+    ]
+}
+
+/// [`Path::run`] with packets of eight samples; the exact last interval is a lane of the
+/// last packet.
+///
+/// # Safety
+/// `b` must describe `v.values`, and a physical `s`'s temperature must have its length.
+#[target_feature(enable = "avx2")]
+unsafe fn run<const NEAREST: bool>(
+    v: &Prepared,
+    b: &BrickLanes,
+    s: &Shade,
+    ray: &mut RayState,
+) -> (u64, u64) {
+    let (p, skip) = (v.path, v.skip);
+    let bias = if NEAREST { 0.5 } else { 0.0 };
+    let (mut taken, mut skipped) = (0, 0);
+    let full = p.n - 1;
+    let mut i = 0;
+    while i < p.n {
+        let (c, dt) = packet(p, i);
+        let at = locate::<NEAREST>(c, b);
+        if let Some(m) = skip.invisible_cell(first_corner(&at.q)) {
+            let jump = if i < full {
+                let c0 = [
+                    _mm256_cvtss_f32(c[0]),
+                    _mm256_cvtss_f32(c[1]),
+                    _mm256_cvtss_f32(c[2]),
+                ];
+                (1 + skip.run_length(c0, m, bias, p.step)).min(full - i)
+            } else {
+                1
+            };
+            skipped += jump;
+            i += jump;
+            continue;
+        }
+        let m = (p.n - i).min(WIDTH as u64) as usize;
+        // SAFETY: forwarded from the caller.
+        let segments = unsafe { shade::<NEAREST>(s, b, &at, dt) };
+        // A test after the last sample too, unlike `Path::run`: the ray is opaque either
+        // way and the block ends there, so the image is the same.
+        if composite(ray, &segments, m, v.stop_below, &mut taken) {
+            break;
+        }
+        i += m as u64;
+    }
+    (taken, skipped)
+}

@@ -1,0 +1,173 @@
+//! Eight f32 lanes on AVX2: the scalar sample path's helpers (`limit`, `floor_limited`,
+//! lerps, [`exp_neg`](crate::fast_exp::exp_neg), gathers) with the same operations in the
+//! same order, so that every lane rounds exactly as the scalar code does. No fused
+//! multiply-adds: baseline x86-64 has none, and fusing would change the last bit.
+
+use std::arch::x86_64::*;
+
+/// Every lane `v`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn splat(v: f32) -> __m256 {
+    _mm256_set1_ps(v)
+}
+
+/// `a + f (b − a)` per lane, as the scalar lerps compute it.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn lerp(a: __m256, b: __m256, f: __m256) -> __m256 {
+    _mm256_add_ps(a, _mm256_mul_ps(f, _mm256_sub_ps(b, a)))
+}
+
+/// The scalar `limit`: `[0, hi]`, NaN to 0. `maxps`/`minps` return their second operand
+/// when the comparison fails, exactly as the scalar `if`s do.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn limit(v: __m256, hi: __m256) -> __m256 {
+    _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), hi)
+}
+
+/// Truncation toward zero of values already limited to `[0, 2^31)`, as `floor_limited`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn truncate(v: __m256) -> __m256i {
+    _mm256_cvttps_epi32(v)
+}
+
+/// `i + sy·j + sz·k` per lane.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn linear_index(q: [__m256i; 3], sy: i32, sz: i32) -> __m256i {
+    let y = _mm256_mullo_epi32(q[1], _mm256_set1_epi32(sy));
+    let z = _mm256_mullo_epi32(q[2], _mm256_set1_epi32(sz));
+    _mm256_add_epi32(q[0], _mm256_add_epi32(y, z))
+}
+
+/// `values[index + offset]` per lane, for `index` as [`lanes_i32`] gives it.
+///
+/// # Safety
+/// Every lane's `index + offset` must be in `0..values.len()`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn gather(values: &[f32], index: &[i32; 8], offset: i32) -> __m256 {
+    debug_assert!(index.iter().all(|&i| {
+        let i = i + offset;
+        i >= 0 && (i as usize) < values.len()
+    }));
+    // Eight scalar loads rather than `vgatherdps`: on the machine this was measured on
+    // (Xeon @ 2.0 GHz VM) the hardware gather made the data1 bench frame 20–25% slower
+    // (0.62 s against 0.49 s, same run); gathers are microcoded and slow on many CPUs.
+    // SAFETY: the caller guarantees every lane indexes inside `values`.
+    let load = |k: usize| unsafe { *values.get_unchecked((index[k] + offset) as usize) };
+    _mm256_setr_ps(
+        load(0),
+        load(1),
+        load(2),
+        load(3),
+        load(4),
+        load(5),
+        load(6),
+        load(7),
+    )
+}
+
+/// The eight lanes as an array.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn lanes(v: __m256) -> [f32; 8] {
+    let mut out = [0.0f32; 8];
+    // SAFETY: `out` holds exactly eight f32; the store is unaligned.
+    unsafe { _mm256_storeu_ps(out.as_mut_ptr(), v) };
+    out
+}
+
+/// The eight integer lanes as an array.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn lanes_i32(v: __m256i) -> [i32; 8] {
+    let mut out = [0i32; 8];
+    // SAFETY: `out` holds exactly eight i32 (32 bytes); the store is unaligned.
+    unsafe { _mm256_storeu_si256(out.as_mut_ptr().cast(), v) };
+    out
+}
+
+/// The scalar emission weight `(1 − e)/κ`, or its series below τ = 0.01, per lane (both
+/// computed, then selected: the unused quotient may be NaN at κ = 0).
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn emitted(e: __m256, k: __m256, tau: __m256, dt: __m256) -> __m256 {
+    let exact = _mm256_div_ps(_mm256_sub_ps(splat(1.0), e), k);
+    let inner = _mm256_sub_ps(splat(0.5), _mm256_mul_ps(tau, splat(1.0 / 6.0)));
+    let series = _mm256_mul_ps(dt, _mm256_sub_ps(splat(1.0), _mm256_mul_ps(tau, inner)));
+    _mm256_blendv_ps(series, exact, _mm256_cmp_ps::<_CMP_GT_OQ>(tau, splat(0.01)))
+}
+
+/// [`exp_neg`](crate::fast_exp::exp_neg) per lane, bit for bit.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn exp_neg(x: __m256) -> __m256 {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let x = _mm256_min_ps(x, splat(87.0));
+    let n = truncate(_mm256_add_ps(
+        _mm256_mul_ps(x, splat(std::f32::consts::LOG2_E)),
+        splat(0.5),
+    ));
+    let nf = _mm256_cvtepi32_ps(n);
+    let r = _mm256_sub_ps(
+        _mm256_sub_ps(x, _mm256_mul_ps(nf, splat(LN2_HI))),
+        _mm256_mul_ps(nf, splat(LN2_LO)),
+    );
+    let t = _mm256_xor_ps(r, splat(-0.0));
+    // Horner's scheme, innermost first, as the scalar expression nests it. Written out:
+    // closures here stay calls (they do not inherit the target feature).
+    let p = _mm256_add_ps(splat(1.0 / 120.0), _mm256_mul_ps(t, splat(1.0 / 720.0)));
+    let p = _mm256_add_ps(splat(1.0 / 24.0), _mm256_mul_ps(t, p));
+    let p = _mm256_add_ps(splat(1.0 / 6.0), _mm256_mul_ps(t, p));
+    let p = _mm256_add_ps(splat(0.5), _mm256_mul_ps(t, p));
+    let p = _mm256_add_ps(splat(1.0), _mm256_mul_ps(t, p));
+    let p = _mm256_add_ps(splat(1.0), _mm256_mul_ps(t, p));
+    let scale = _mm256_castsi256_ps(_mm256_slli_epi32::<23>(_mm256_sub_epi32(
+        _mm256_set1_epi32(127),
+        n,
+    )));
+    let below = _mm256_cmp_ps::<_CMP_LT_OQ>(x, splat(87.0));
+    _mm256_and_ps(_mm256_mul_ps(p, scale), below)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_neg_lanes_equal_the_scalar_bit_for_bit() {
+        if !std::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        // SAFETY: AVX2 is present (checked above).
+        unsafe { check_exp() }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn check_exp() {
+        let special = [0.0, 1e-9, 0.01, 86.99, 87.0, 90.0, f32::INFINITY, f32::NAN];
+        let got = lanes(exp_neg(_mm256_loadu_ps_array(&special)));
+        for (x, g) in special.iter().zip(got) {
+            assert_eq!(g.to_bits(), crate::fast_exp::exp_neg(*x).to_bits(), "{x}");
+        }
+        for i in 0..200_000 {
+            let x: [f32; 8] = std::array::from_fn(|l| (i * 8 + l) as f32 * 5.1e-5);
+            let got = lanes(exp_neg(_mm256_loadu_ps_array(&x)));
+            for l in 0..8 {
+                let want = crate::fast_exp::exp_neg(x[l]);
+                assert_eq!(got[l].to_bits(), want.to_bits(), "{}", x[l]);
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn _mm256_loadu_ps_array(v: &[f32; 8]) -> __m256 {
+        // SAFETY: `v` holds exactly eight f32; the load is unaligned.
+        unsafe { _mm256_loadu_ps(v.as_ptr()) }
+    }
+}

@@ -1,0 +1,113 @@
+//! The CPU renderer's two sample loops, eight-sample AVX2 packets and one sample at a
+//! time, give bit-identical images: every transfer function, reconstruction, centering,
+//! camera, with and without empty-space skipping and early termination.
+
+use std::sync::Arc;
+
+use amray::camera::{Axis, Camera};
+use amray::optics::physical::PhysicalTf;
+use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
+use amray::render::{CpuRenderer, Interpolation, Kernel, RenderOptions};
+use amray::testing::{analytic_hierarchy, random_desc};
+use amray::{Centering, Hierarchy};
+
+fn hierarchy(seed: u64, centering: Centering) -> Hierarchy {
+    let mut d = random_desc(seed, 3, centering);
+    d.fields = vec!["density".into(), "temperature".into()];
+    analytic_hierarchy(
+        d,
+        vec![
+            Arc::new(|x, _| 1.0 + 40.0 * (x[0] * x[0] + 0.3 * x[1]).sin().powi(4) + x[2]),
+            Arc::new(|x, _| 10f64.powf(2.0 + 4.0 * x[0].fract().abs())),
+        ],
+    )
+    .unwrap()
+}
+
+fn transfer_functions() -> Vec<TransferFunction> {
+    vec![
+        TransferFunction::Projection,
+        // Zero opacity (hence zero emission) over the lower half: skipping has work.
+        TransferFunction::Colormap(ColormapTf {
+            colormap: "inferno".into(),
+            scale: Scale::Log,
+            range: None,
+            opacity: Opacity::Linear {
+                points: vec![[0.0, 0.0], [0.45, 0.0], [0.7, 0.4], [1.0, 1.0]],
+            },
+            opacity_scale: 30.0,
+        }),
+        TransferFunction::Physical(PhysicalTf {
+            emission_scale: 2.0,
+            absorption_scale: 3.0,
+            ..PhysicalTf::default()
+        }),
+    ]
+}
+
+#[test]
+fn packets_and_scalar_loops_give_identical_images() {
+    if !cfg!(target_arch = "x86_64") || !is_avx2() {
+        eprintln!("no AVX2 on this CPU: both kernels are the scalar loop");
+    }
+    let mut compared = 0;
+    for (seed, centering) in [
+        (3, Centering::Cell),
+        (4, Centering::Vertex),
+        (5, Centering::Cell),
+    ] {
+        let h = hierarchy(seed, centering);
+        let r = CpuRenderer::new(&h, "density").unwrap();
+        let g = h.geometry();
+        let cameras = [Camera::overview(g, 40.0), Camera::axis_view(Axis::Y, g)];
+        for tf in transfer_functions() {
+            let optics = r.optics(&tf).unwrap();
+            for cam in &cameras {
+                for interpolation in [Interpolation::Nearest, Interpolation::Trilinear] {
+                    for (skip_empty, termination) in [(true, 0.99), (false, 1.0), (true, 0.5)] {
+                        let opts = RenderOptions {
+                            interpolation,
+                            skip_empty,
+                            termination,
+                            step: 0.37,
+                            ..RenderOptions::default()
+                        };
+                        let render = |kernel| {
+                            let o = RenderOptions { kernel, ..opts };
+                            r.render(cam, 29, 23, &optics, &o).unwrap()
+                        };
+                        let (packets, stats) = render(Kernel::Packets);
+                        let (scalar, _) = render(Kernel::Scalar);
+                        assert!(stats.samples > 0, "{stats:?}");
+                        let bits = |v: &[[f32; 3]]| -> Vec<u32> {
+                            v.iter().flatten().map(|x| x.to_bits()).collect()
+                        };
+                        let what = format!(
+                            "seed {seed} {tf:?} {interpolation:?} skip {skip_empty} \
+                             termination {termination}"
+                        );
+                        assert_eq!(bits(packets.radiance()), bits(scalar.radiance()), "{what}");
+                        assert_eq!(
+                            bits(packets.transmittance()),
+                            bits(scalar.transmittance()),
+                            "{what}"
+                        );
+                        assert!(
+                            packets.radiance().iter().any(|p| p[0] > 0.0),
+                            "{what}: an empty image compares nothing"
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 3 * 3 * 2 * 2 * 3);
+}
+
+fn is_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    return false;
+}
