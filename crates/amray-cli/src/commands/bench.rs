@@ -220,8 +220,20 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
         termination: 1.0,
         ..*opts
     };
-    let (c_all, n_all) = time_frames(&optics, &all, 1)?;
-    let (p_all, pn_all) = time_frames(&physical, &all, 1)?;
+    // Frames alternate between the two and the fastest of each counts: load on a shared
+    // machine drifts, and the fastest frame is the least disturbed one.
+    let frame = |optics: &amray::optics::Optics| -> Result<(f64, u64)> {
+        let (_, stats) = renderer.render(&camera, args.width, args.height, optics, &all)?;
+        Ok((stats.seconds, stats.samples))
+    };
+    let (mut c_all, mut p_all) = (f64::INFINITY, f64::INFINITY);
+    let (mut n_all, mut pn_all) = (0, 0);
+    for _ in 0..args.frames.max(2) {
+        let (c, n) = frame(&optics)?;
+        let (p, pn) = frame(&physical)?;
+        (c_all, n_all) = (c_all.min(c), n);
+        (p_all, pn_all) = (p_all.min(p), pn);
+    }
     debug_assert_eq!(n_all, pn_all);
     let cost_ratio = (p_all / pn_all.max(1) as f64) / (c_all / n_all.max(1) as f64);
     let scalar = RenderOptions {

@@ -155,29 +155,30 @@ fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At {
     }
 }
 
-/// The reconstructed value of `values` (laid out as the brick) at eight samples.
+/// The reconstructed value of `values` (laid out as the brick `b`) at eight samples `at`
+/// located on it, for `NEAREST` or trilinear reconstruction. A macro, not a function:
+/// called four times in `shade`, a target-feature function was left out of line, and
+/// the call (vectors passed through memory) cost more than the look-up.
 ///
-/// # Safety
-/// `values.len()` must equal the brick's, and `at` must come from [`locate`] on it.
-#[inline]
-#[target_feature(enable = "avx2")]
-unsafe fn fetch<const NEAREST: bool>(values: &[f32], b: &BrickLanes, at: &At) -> __m256 {
-    debug_assert_eq!(values.len(), b.values.len());
-    // SAFETY: see `BrickLanes`: every index `base + offset` is inside the brick.
-    unsafe {
+/// Safety: `values.len()` must equal the brick's, and `at` must come from [`locate`] on
+/// it (see `BrickLanes`: every index `base + offset` is then inside the brick).
+macro_rules! fetch {
+    ($nearest:expr, $values:expr, $b:expr, $at:expr) => {{
+        let (values, b, at): (&[f32], &BrickLanes, &At) = ($values, $b, $at);
+        debug_assert_eq!(values.len(), b.values.len());
         let base = &lanes_i32(at.base);
-        if NEAREST {
-            return gather(values, base, 0);
+        if $nearest {
+            gather(values, base, 0)
+        } else {
+            let o = &b.offsets;
+            let [fx, fy, fz] = at.f;
+            let x00 = lerp(gather(values, base, o[0]), gather(values, base, o[1]), fx);
+            let x10 = lerp(gather(values, base, o[2]), gather(values, base, o[3]), fx);
+            let x01 = lerp(gather(values, base, o[4]), gather(values, base, o[5]), fx);
+            let x11 = lerp(gather(values, base, o[6]), gather(values, base, o[7]), fx);
+            lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
         }
-        // Written out: closures in target-feature functions stay calls.
-        let o = &b.offsets;
-        let [fx, fy, fz] = at.f;
-        let x00 = lerp(gather(values, base, o[0]), gather(values, base, o[1]), fx);
-        let x10 = lerp(gather(values, base, o[2]), gather(values, base, o[3]), fx);
-        let x01 = lerp(gather(values, base, o[4]), gather(values, base, o[5]), fx);
-        let x11 = lerp(gather(values, base, o[6]), gather(values, base, o[7]), fx);
-        lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
-    }
+    }};
 }
 
 /// Eight segments: radiance and transmittance per channel, one vector per channel.
@@ -191,12 +192,12 @@ struct Segments {
 /// Shade eight located samples over length `dt`, as the scalar `Shade` impls do.
 ///
 /// # Safety
-/// As [`fetch`], for the brick's values and the temperature bricks.
+/// As `fetch!`, for the brick's values and the temperature bricks.
 #[inline]
 #[target_feature(enable = "avx2")]
 unsafe fn shade<const NEAREST: bool>(s: &Shade, b: &BrickLanes, at: &At, dt: __m256) -> Segments {
     // SAFETY: forwarded from the caller.
-    let v = unsafe { fetch::<NEAREST>(b.values, b, at) };
+    let v = unsafe { fetch!(NEAREST, b.values, b, at) };
     match s {
         Shade::Emit => Segments {
             radiance: [_mm256_mul_ps(v, dt); 3],
@@ -243,7 +244,7 @@ unsafe fn shade<const NEAREST: bool>(s: &Shade, b: &BrickLanes, at: &At, dt: __m
             temperature,
         } => {
             // SAFETY: forwarded from the caller (same layout as the brick).
-            let log_t = unsafe { fetch::<NEAREST>(temperature, b, at) };
+            let log_t = unsafe { fetch!(NEAREST, temperature, b, at) };
             // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
             let rho = _mm256_max_ps(v, _mm256_setzero_ps());
             let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
