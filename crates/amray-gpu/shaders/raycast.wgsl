@@ -1,5 +1,5 @@
 // The GPU ray caster: one invocation per pixel, mirroring amray's CPU renderer
-// (crates/amray/src/render/cpu.rs) step for step so that the images agree:
+// (crates/amray/src/render/cpu/mod.rs) step for step so that the images agree:
 //
 // - ray generation as `camera::Frame::ray`, orthographic rays moved back as `cpu::cast`;
 // - kD-tree traversal as `Partition::traverse_pruned`, with the same near/far tie rule
