@@ -7,6 +7,10 @@ use amray::io::plotfile::{self, Precision};
 use amray::{FieldArray, Hierarchy, IBox};
 use serde_json::Value;
 
+#[path = "common/expected_json.rs"]
+mod expected_json;
+use expected_json::{expected_in, floats3, ints3};
+
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
@@ -14,18 +18,7 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn expected(name: &str) -> Value {
-    let text = std::fs::read_to_string(fixture(name).join("expected.json")).unwrap();
-    serde_json::from_str(&text).unwrap()
-}
-
-fn ints3(v: &Value) -> [i64; 3] {
-    let a = v.as_array().unwrap();
-    [0, 1, 2].map(|i| a[i].as_i64().unwrap())
-}
-
-fn floats3(v: &Value) -> [f64; 3] {
-    let a = v.as_array().unwrap();
-    [0, 1, 2].map(|i| a[i].as_f64().unwrap())
+    expected_in(&fixture(name))
 }
 
 /// Compare everything `expected.json` says: sums exactly for f64 data and to 1e-6

@@ -16,7 +16,7 @@ mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 
-use super::{Interpolation, Kernel, RenderOptions, RenderStats};
+use super::{Interpolation, RenderOptions, RenderStats};
 use crate::brick::{Bricks, MACRO_SHIFT};
 use crate::camera::Frame;
 use crate::integrator::{RayState, Segment};
@@ -112,8 +112,8 @@ impl<'a> Volume<'a> {
     }
 }
 
-/// The sample loop [`Kernel::Packets`] runs on this CPU: `"avx2"` (eight samples at a
-/// time) or `"scalar"`.
+/// The sample loop [`Kernel::Packets`](super::Kernel::Packets) runs on this CPU:
+/// `"avx2"` (eight samples at a time) or `"scalar"`.
 pub fn packet_kernel_name() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
@@ -287,7 +287,7 @@ fn march(
         dims: brick.macros.dims,
     };
     #[cfg(target_arch = "x86_64")]
-    if opts.kernel == Kernel::Packets {
+    if opts.kernel == super::Kernel::Packets {
         let prepared = avx2::Prepared {
             path: &path,
             skip: &skip,
