@@ -199,15 +199,20 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     let renderer = CpuRenderer::new(&h, "density")?;
     let optics = renderer.optics(&bench_tf())?;
     let camera = Camera::overview(h.geometry(), 40.0);
+    // One frame: (seconds, samples).
+    let frame = |optics: &amray::optics::Optics, opts: &RenderOptions| -> Result<(f64, u64)> {
+        let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
+        Ok((stats.seconds, stats.samples))
+    };
+    // A warm-up frame, then the total over `frames`.
     let time_frames =
         |optics: &amray::optics::Optics, opts: &RenderOptions, frames: u32| -> Result<(f64, u64)> {
-            renderer.render(&camera, args.width, args.height, optics, opts)?;
-            let mut seconds = 0.0;
-            let mut samples = 0;
+            frame(optics, opts)?;
+            let (mut seconds, mut samples) = (0.0, 0);
             for _ in 0..frames {
-                let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
-                seconds += stats.seconds;
-                samples += stats.samples;
+                let (s, n) = frame(optics, opts)?;
+                seconds += s;
+                samples += n;
             }
             Ok((seconds, samples))
         };
@@ -222,15 +227,11 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
     };
     // Frames alternate between the two and the fastest of each counts: load on a shared
     // machine drifts, and the fastest frame is the least disturbed one.
-    let frame = |optics: &amray::optics::Optics| -> Result<(f64, u64)> {
-        let (_, stats) = renderer.render(&camera, args.width, args.height, optics, &all)?;
-        Ok((stats.seconds, stats.samples))
-    };
     let (mut c_all, mut p_all) = (f64::INFINITY, f64::INFINITY);
     let (mut n_all, mut pn_all) = (0, 0);
     for _ in 0..args.frames.max(2) {
-        let (c, n) = frame(&optics)?;
-        let (p, pn) = frame(&physical)?;
+        let (c, n) = frame(&optics, &all)?;
+        let (p, pn) = frame(&physical, &all)?;
         (c_all, n_all) = (c_all.min(c), n);
         (p_all, pn_all) = (p_all.min(p), pn);
     }

@@ -13,7 +13,7 @@ use std::arch::x86_64::*;
 use super::lanes::{
     emitted, exp_neg, gather, lanes, lanes_i32, lerp, limit, linear_index, splat, truncate,
 };
-use super::{Path, Skip};
+use super::{Path, Skip, Trilinear};
 use crate::integrator::RayState;
 use crate::optics::Optics;
 use crate::optics::physical::PhysicalOptics;
@@ -66,7 +66,9 @@ pub(super) fn march(optics: &Optics, v: &Prepared, ray: &mut RayState) -> Option
             }
         }
     };
-    let brick = BrickLanes::new(v.values, v.dims);
+    // The bound every lane index relies on (see `BrickLanes`).
+    assert_eq!(v.values.len(), v.dims[0] * v.dims[1] * v.dims[2]);
+    let brick = BrickLanes::new(&Trilinear::new(v.values, v.dims));
     // SAFETY: AVX2 is present (checked above); `brick` indices stay inside `values`
     // (and the same-length temperature array) by construction, see `BrickLanes`.
     Some(unsafe {
@@ -107,21 +109,17 @@ struct BrickLanes<'a> {
 }
 
 impl<'a> BrickLanes<'a> {
-    fn new(values: &'a [f32], dims: [usize; 3]) -> BrickLanes<'a> {
-        assert_eq!(values.len(), dims[0] * dims[1] * dims[2]);
-        let (sy, sz) = (dims[0] as i32, (dims[0] * dims[1]) as i32);
-        let step = [
-            i32::from(dims[0] > 1),
-            if dims[1] > 1 { sy } else { 0 },
-            if dims[2] > 1 { sz } else { 0 },
-        ];
-        let [x, y, z] = step;
+    /// The lane form of the scalar trilinear look-up's shape (which nearest look-ups
+    /// share), so that both loops clamp alike.
+    fn new(t: &Trilinear<'a>) -> BrickLanes<'a> {
+        // i32 throughout: `march` admits only bricks below i32::MAX / 2 samples.
+        let [x, y, z] = t.step.map(|s| s as i32);
         BrickLanes {
-            values,
-            sy,
-            sz,
-            max_c: [0, 1, 2].map(|a| (dims[a] - 1) as f32),
-            corner: [0, 1, 2].map(|a| (dims[a] as i32 - 2).max(0)),
+            values: t.values,
+            sy: t.e.sy as i32,
+            sz: t.e.sz as i32,
+            max_c: t.e.max_c,
+            corner: t.corner,
             offsets: [0, x, y, y + x, z, z + x, z + y, z + y + x],
         }
     }
