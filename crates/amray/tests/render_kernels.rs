@@ -1,6 +1,7 @@
-//! The CPU renderer's two sample loops, eight-sample AVX2 packets and one sample at a
-//! time, give bit-identical images: every transfer function, reconstruction, centering,
-//! camera, with and without empty-space skipping and early termination.
+//! The CPU renderer's loops (packets of eight rays, packets of eight samples of one ray,
+//! and one sample at a time) give bit-identical images: every transfer function,
+//! reconstruction, centering, camera, with and without empty-space skipping and early
+//! termination.
 
 use std::sync::Arc;
 
@@ -46,7 +47,7 @@ fn transfer_functions() -> Vec<TransferFunction> {
 }
 
 #[test]
-fn packets_and_scalar_loops_give_identical_images() {
+fn packet_and_scalar_loops_give_identical_images() {
     if !cfg!(target_arch = "x86_64") || !is_avx2() {
         eprintln!("no AVX2 on this CPU: both kernels are the scalar loop");
     }
@@ -76,33 +77,33 @@ fn packets_and_scalar_loops_give_identical_images() {
                             let o = RenderOptions { kernel, ..opts };
                             r.render(cam, 29, 23, &optics, &o).unwrap()
                         };
-                        let (packets, stats) = render(Kernel::Packets);
-                        let (scalar, _) = render(Kernel::Scalar);
+                        let (scalar, stats) = render(Kernel::Scalar);
                         assert!(stats.samples > 0, "{stats:?}");
+                        assert!(
+                            scalar.radiance().iter().any(|p| p[0] > 0.0),
+                            "an empty image compares nothing"
+                        );
                         let bits = |v: &[[f32; 3]]| -> Vec<u32> {
                             v.iter().flatten().map(|x| x.to_bits()).collect()
                         };
-                        let what = format!(
-                            "seed {seed} {tf:?} {interpolation:?} skip {skip_empty} \
-                             termination {termination}"
-                        );
-                        assert_eq!(bits(packets.radiance()), bits(scalar.radiance()), "{what}");
-                        assert_eq!(
-                            bits(packets.transmittance()),
-                            bits(scalar.transmittance()),
-                            "{what}"
-                        );
-                        assert!(
-                            packets.radiance().iter().any(|p| p[0] > 0.0),
-                            "{what}: an empty image compares nothing"
-                        );
-                        compared += 1;
+                        for kernel in [Kernel::Rays, Kernel::Samples] {
+                            let (packets, _) = render(kernel);
+                            let what = format!(
+                                "{kernel:?}: seed {seed} {tf:?} {interpolation:?} \
+                                 skip {skip_empty} termination {termination}"
+                            );
+                            let (got, want) = (packets.radiance(), scalar.radiance());
+                            assert_eq!(bits(got), bits(want), "{what}");
+                            let (got, want) = (packets.transmittance(), scalar.transmittance());
+                            assert_eq!(bits(got), bits(want), "{what}");
+                            compared += 1;
+                        }
                     }
                 }
             }
         }
     }
-    assert_eq!(compared, 3 * 3 * 2 * 2 * 3);
+    assert_eq!(compared, 3 * 3 * 2 * 2 * 3 * 2);
 }
 
 fn is_avx2() -> bool {

@@ -7,8 +7,10 @@
 mod block;
 mod build;
 mod traverse;
+mod traverse_packet;
 
 pub use traverse::clip_ray_to_box;
+pub use traverse_packet::{LaneMask, PACKET, RayPacket, Spans, lanes_of};
 
 pub use block::Block;
 pub use traverse::Viewpoint;

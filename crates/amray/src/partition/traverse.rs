@@ -64,10 +64,24 @@ impl Partition {
         let Some((a, b)) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi) else {
             return;
         };
-        let (mut ta, mut tb) = (a.max(t_min), b.min(t_max));
+        let (ta, tb) = (a.max(t_min), b.min(t_max));
         if ta >= tb {
             return;
         }
+        self.walk(self.root, o, d, (ta, tb), pruned, &mut visit);
+    }
+
+    /// Traverse the subtree at `start` for the ray over `[ta, tb]` (inside the subtree's
+    /// box); returns false when `visit` stopped the ray.
+    pub(super) fn walk(
+        &self,
+        start: u32,
+        o: [f64; 3],
+        d: [f64; 3],
+        (mut ta, mut tb): (f64, f64),
+        pruned: &[bool],
+        visit: &mut impl FnMut(u32, f64, f64) -> bool,
+    ) -> bool {
         // A far child is pushed at most once per level of the tree: `depth` entries
         // suffice, and typical trees fit the array without touching the heap.
         let mut inline = [(0u32, 0.0f64, 0.0f64); 48];
@@ -78,8 +92,10 @@ impl Partition {
             heap.resize(self.depth, (0, 0.0, 0.0));
             &mut heap
         };
+        // Planes are crossed at `(plane − o) · (1/d)`, as packets cross them.
+        let inv = d.map(|v| 1.0 / v);
         let mut top = 0;
-        let mut node = self.root;
+        let mut node = start;
         loop {
             let skip = pruned.get(node as usize).copied().unwrap_or(false);
             match self.nodes[node as usize] {
@@ -101,7 +117,7 @@ impl Partition {
                         node = near;
                         continue;
                     }
-                    let ts = (plane - oa) / da;
+                    let ts = (plane - oa) * inv[axis as usize];
                     if ts >= tb || ts < 0.0 {
                         node = near;
                     } else if ts <= ta {
@@ -114,11 +130,11 @@ impl Partition {
                     }
                     continue;
                 }
-                Node::Leaf { block } if !skip && ta < tb && !visit(block, ta, tb) => return,
+                Node::Leaf { block } if !skip && ta < tb && !visit(block, ta, tb) => return false,
                 _ => {}
             }
             if top == 0 {
-                return;
+                return true;
             }
             top -= 1;
             (node, ta, tb) = stack[top];

@@ -13,14 +13,19 @@ pub enum Interpolation {
     Trilinear,
 }
 
-/// Which CPU sample loop runs. Both give bit-identical images; the choice exists to
-/// measure one against the other.
+/// Which CPU loop runs. All give bit-identical images; the choice exists to measure one
+/// against the other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// Eight samples at a time with AVX2 where the CPU has it, else one at a time.
+    /// Packets of eight neighbouring rays (4×2 pixels) traversed and marched together,
+    /// one ray per AVX2 lane, where the CPU has AVX2; blocks a packet cannot take are
+    /// marched ray by ray as [`Kernel::Samples`].
     #[default]
-    Packets,
-    /// One sample at a time (the reference loop).
+    Rays,
+    /// One ray at a time, eight of its samples per packet with AVX2 where the CPU has
+    /// it, else one at a time.
+    Samples,
+    /// One ray and one sample at a time (the reference loop).
     Scalar,
 }
 
@@ -36,7 +41,7 @@ pub struct RenderOptions {
     pub termination: f64,
     /// Skip blocks whose value range is invisible under the transfer function.
     pub skip_empty: bool,
-    /// The CPU sample loop (not part of a scene: it does not change the image).
+    /// The CPU loop (not part of a scene: it does not change the image).
     #[serde(skip)]
     pub kernel: Kernel,
 }
@@ -48,7 +53,7 @@ impl Default for RenderOptions {
             interpolation: Interpolation::Trilinear,
             termination: 0.99,
             skip_empty: true,
-            kernel: Kernel::Packets,
+            kernel: Kernel::Rays,
         }
     }
 }

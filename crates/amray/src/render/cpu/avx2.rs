@@ -11,7 +11,8 @@
 use std::arch::x86_64::*;
 
 use super::lanes::{
-    emitted, exp_neg, gather, lanes, lanes_i32, lerp, limit, linear_index, splat, truncate,
+    emitted, exp_neg, gather, gather_pairs, gather_rows, lanes, lanes_i32, lerp, limit,
+    linear_index, splat, truncate,
 };
 use super::{Path, Skip, Trilinear};
 use crate::integrator::RayState;
@@ -45,27 +46,7 @@ pub(super) fn march(optics: &Optics, v: &Prepared, ray: &mut RayState) -> Option
     if v.values.len() >= (i32::MAX as usize) / 2 || v.path.n >= 1 << 24 {
         return None;
     }
-    let shade = match optics {
-        Optics::Projection => Shade::Emit,
-        Optics::Table(t) => {
-            let (lo, inv_span) = t.mapping();
-            Shade::Grey {
-                entries: t.entries().as_flattened(),
-                lo,
-                inv_span,
-            }
-        }
-        Optics::Physical(p) => {
-            let temperature = v.secondary?;
-            if temperature.len() != v.values.len() {
-                return None;
-            }
-            Shade::Physical {
-                optics: p,
-                temperature,
-            }
-        }
-    };
+    let shade = Shade::new(optics, v.secondary, v.values.len())?;
     // The bound every lane index relies on (see `BrickLanes`).
     assert_eq!(v.values.len(), v.dims[0] * v.dims[1] * v.dims[2]);
     let brick = BrickLanes::new(&Trilinear::new(v.values, v.dims));
@@ -81,7 +62,7 @@ pub(super) fn march(optics: &Optics, v: &Prepared, ray: &mut RayState) -> Option
 }
 
 /// How samples shade, with the data each way needs.
-enum Shade<'a> {
+pub(super) enum Shade<'a> {
     Emit,
     Grey {
         entries: &'a [f32],
@@ -94,24 +75,57 @@ enum Shade<'a> {
     },
 }
 
+impl<'a> Shade<'a> {
+    /// The shading of `optics` for a brick of `len` values, with the physical model's
+    /// temperature bricks `secondary`; `None` if they are missing or do not match.
+    pub(super) fn new(
+        optics: &'a Optics,
+        secondary: Option<&'a [f32]>,
+        len: usize,
+    ) -> Option<Shade<'a>> {
+        Some(match optics {
+            Optics::Projection => Shade::Emit,
+            Optics::Table(t) => {
+                let (lo, inv_span) = t.mapping();
+                Shade::Grey {
+                    entries: t.entries().as_flattened(),
+                    lo,
+                    inv_span,
+                }
+            }
+            Optics::Physical(p) => {
+                let temperature = secondary?;
+                if temperature.len() != len {
+                    return None;
+                }
+                Shade::Physical {
+                    optics: p,
+                    temperature,
+                }
+            }
+        })
+    }
+}
+
 /// A brick's shape for lane arithmetic: strides, the clamp bounds of coordinates and of
 /// lower corners, and the neighbour offsets of a trilinear look-up. Every coordinate is
 /// limited to `[0, dims − 1]` and every lower corner to `dims − 2` (0 on one-sample
 /// axes, where the neighbour offset is 0), so every index read is below
-/// `dims[0]·dims[1]·dims[2] = values.len()`.
-struct BrickLanes<'a> {
-    values: &'a [f32],
-    sy: i32,
-    sz: i32,
-    max_c: [f32; 3],
-    corner: [i32; 3],
-    offsets: [i32; 8],
+/// `dims[0]·dims[1]·dims[2] = values.len()`. The fields are read by the `fetch!` and
+/// `shade!` macros in the loops that use them; only [`BrickLanes::new`] makes one.
+pub(super) struct BrickLanes<'a> {
+    pub values: &'a [f32],
+    pub sy: i32,
+    pub sz: i32,
+    pub max_c: [f32; 3],
+    pub corner: [i32; 3],
+    pub offsets: [i32; 8],
 }
 
 impl<'a> BrickLanes<'a> {
     /// The lane form of the scalar trilinear look-up's shape (which nearest look-ups
     /// share), so that both loops clamp alike.
-    fn new(t: &Trilinear<'a>) -> BrickLanes<'a> {
+    pub(super) fn new(t: &Trilinear<'a>) -> BrickLanes<'a> {
         // i32 throughout: `march` admits only bricks below i32::MAX / 2 samples.
         let [x, y, z] = t.step.map(|s| s as i32);
         BrickLanes {
@@ -126,15 +140,15 @@ impl<'a> BrickLanes<'a> {
 }
 
 /// Eight located samples: corners (for macrocell tests), the base index and weights.
-struct At {
-    q: [__m256i; 3],
-    base: __m256i,
-    f: [__m256; 3],
+pub(super) struct At {
+    pub q: [__m256i; 3],
+    pub base: __m256i,
+    pub f: [__m256; 3],
 }
 
 #[inline]
 #[target_feature(enable = "avx2")]
-fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At {
+pub(super) fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At {
     let mut q = [_mm256_setzero_si256(); 3];
     let mut f = [_mm256_setzero_ps(); 3];
     for a in 0..3 {
@@ -170,118 +184,125 @@ macro_rules! fetch {
         } else {
             let o = &b.offsets;
             let [fx, fy, fz] = at.f;
-            let x00 = lerp(gather(values, base, o[0]), gather(values, base, o[1]), fx);
-            let x10 = lerp(gather(values, base, o[2]), gather(values, base, o[3]), fx);
-            let x01 = lerp(gather(values, base, o[4]), gather(values, base, o[5]), fx);
-            let x11 = lerp(gather(values, base, o[6]), gather(values, base, o[7]), fx);
+            // The four x-edges of the cell: adjacent pairs when the brick has more than
+            // one sample across x (the +x neighbour is then the next value).
+            let edges = if o[1] == 1 {
+                [o[0], o[2], o[4], o[6]].map(|e| gather_pairs(values, base, e))
+            } else {
+                [0, 2, 4, 6].map(|e| (gather(values, base, o[e]), gather(values, base, o[e + 1])))
+            };
+            let [x00, x10, x01, x11] = edges.map(|(a, b)| lerp(a, b, fx));
             lerp(lerp(x00, x10, fy), lerp(x01, x11, fy), fz)
         }
     }};
 }
+pub(super) use fetch;
 
 /// Eight segments: radiance and transmittance per channel, one vector per channel.
-struct Segments {
-    radiance: [__m256; 3],
-    transmittance: [__m256; 3],
+pub(super) struct Segments {
+    pub radiance: [__m256; 3],
+    pub transmittance: [__m256; 3],
     /// The same transmittance in every channel.
-    grey: bool,
+    pub grey: bool,
 }
 
-/// Shade eight located samples over length `dt`, as the scalar `Shade` impls do.
+/// Shade eight located samples over length `dt`, as the scalar `Shade` impls do:
+/// `shade!(NEAREST, shade, brick, at, dt)` gives the [`Segments`]. A macro, as `fetch!`
+/// is: as a target-feature function it was left out of line once two loops called it,
+/// and passing the look-ups and segments through memory made the call a fifth of the
+/// shading time.
 ///
-/// # Safety
-/// As `fetch!`, for the brick's values and the temperature bricks.
-#[inline]
-#[target_feature(enable = "avx2")]
-unsafe fn shade<const NEAREST: bool>(s: &Shade, b: &BrickLanes, at: &At, dt: __m256) -> Segments {
-    // SAFETY: forwarded from the caller.
-    let v = unsafe { fetch!(NEAREST, b.values, b, at) };
-    match s {
-        Shade::Emit => Segments {
-            radiance: [_mm256_mul_ps(v, dt); 3],
-            transmittance: [splat(1.0); 3],
-            grey: true,
-        },
-        Shade::Grey {
-            entries,
-            lo,
-            inv_span,
-        } => {
-            // `Table::position` and `Table::lookup`.
-            let t = _mm256_mul_ps(_mm256_sub_ps(v, splat(*lo)), splat(*inv_span));
-            let t = _mm256_min_ps(_mm256_max_ps(t, _mm256_setzero_ps()), splat(1.0));
-            let last = (entries.len() / 4 - 1) as f32;
-            let x = _mm256_mul_ps(t, splat(last));
-            let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(entries.len() as i32 / 4 - 2));
-            let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
-            let i4 = &lanes_i32(_mm256_slli_epi32::<2>(i));
-            // SAFETY: `i ≤ entries − 2`, so `4i + 7` is inside the flattened table.
-            let [r, g, b, k] = unsafe {
-                [
-                    lerp(gather(entries, i4, 0), gather(entries, i4, 4), f),
-                    lerp(gather(entries, i4, 1), gather(entries, i4, 5), f),
-                    lerp(gather(entries, i4, 2), gather(entries, i4, 6), f),
-                    lerp(gather(entries, i4, 3), gather(entries, i4, 7), f),
-                ]
-            };
-            let tau = _mm256_mul_ps(k, dt);
-            let tr = exp_neg(tau);
-            let w = emitted(tr, k, tau, dt);
-            Segments {
-                radiance: [
-                    _mm256_mul_ps(r, w),
-                    _mm256_mul_ps(g, w),
-                    _mm256_mul_ps(b, w),
-                ],
-                transmittance: [tr; 3],
+/// Safety: as `fetch!`, for the brick's values and the temperature bricks.
+macro_rules! shade {
+    ($nearest:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
+        let (s, b, at, dt): (&Shade, &BrickLanes, &At, __m256) = ($s, $b, $at, $dt);
+
+        // SAFETY: forwarded from the caller.
+        let v = unsafe { fetch!($nearest, b.values, b, at) };
+        match s {
+            Shade::Emit => Segments {
+                radiance: [_mm256_mul_ps(v, dt); 3],
+                transmittance: [splat(1.0); 3],
                 grey: true,
-            }
-        }
-        Shade::Physical {
-            optics,
-            temperature,
-        } => {
-            // SAFETY: forwarded from the caller (same layout as the brick).
-            let log_t = unsafe { fetch!(NEAREST, temperature, b, at) };
-            // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
-            let rho = _mm256_max_ps(v, _mm256_setzero_ps());
-            let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
-            let table = optics.colours();
-            let (lo, inv_step, last) = table.mapping();
-            let entries = table.entries().as_flattened();
-            let x = _mm256_mul_ps(_mm256_sub_ps(log_t, splat(lo)), splat(inv_step));
-            let x = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), splat(last));
-            let n = (entries.len() / 3) as i32;
-            let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(n - 2));
-            let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
-            let i3 = &lanes_i32(_mm256_mullo_epi32(i, _mm256_set1_epi32(3)));
-            let e = _mm256_mul_ps(rho, splat(optics.emission_per_density()));
-            let k = optics.extinction_per_density();
-            let mut out = Segments {
-                radiance: [_mm256_setzero_ps(); 3],
-                transmittance: [_mm256_setzero_ps(); 3],
-                grey: false,
-            };
-            for (c, &kc) in k.iter().enumerate() {
-                // SAFETY: `i ≤ entries − 2`, so `3i + 5` is inside the flattened table.
-                let colour = unsafe {
-                    lerp(
-                        gather(entries, i3, c as i32),
-                        gather(entries, i3, 3 + c as i32),
-                        f,
-                    )
-                };
-                let kc = _mm256_mul_ps(splat(kc), rho);
-                let tau = _mm256_mul_ps(kc, dt);
+            },
+            Shade::Grey {
+                entries,
+                lo,
+                inv_span,
+            } => {
+                // `Table::position` and `Table::lookup`.
+                let t = _mm256_mul_ps(_mm256_sub_ps(v, splat(*lo)), splat(*inv_span));
+                let t = _mm256_min_ps(_mm256_max_ps(t, _mm256_setzero_ps()), splat(1.0));
+                let last = (entries.len() / 4 - 1) as f32;
+                let x = _mm256_mul_ps(t, splat(last));
+                let i =
+                    _mm256_min_epi32(truncate(x), _mm256_set1_epi32(entries.len() as i32 / 4 - 2));
+                let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+                let i4 = &lanes_i32(_mm256_slli_epi32::<2>(i));
+                // Entries `i` and `i + 1` are one row of eight floats.
+                // SAFETY: `i ≤ entries − 2`, so `4i + 7` is inside the flattened table.
+                let e = unsafe { gather_rows(entries, i4) };
+                let [r, g, b, k] = [0, 1, 2, 3].map(|c| lerp(e[c], e[c + 4], f));
+                let tau = _mm256_mul_ps(k, dt);
                 let tr = exp_neg(tau);
-                let w = emitted(tr, kc, tau, dt);
-                out.radiance[c] = _mm256_mul_ps(_mm256_mul_ps(colour, e), w);
-                out.transmittance[c] = tr;
+                let w = emitted(tr, k, tau, dt);
+                Segments {
+                    radiance: [
+                        _mm256_mul_ps(r, w),
+                        _mm256_mul_ps(g, w),
+                        _mm256_mul_ps(b, w),
+                    ],
+                    transmittance: [tr; 3],
+                    grey: true,
+                }
             }
-            out
+            Shade::Physical {
+                optics,
+                temperature,
+            } => {
+                // SAFETY: forwarded from the caller (same layout as the brick).
+                let log_t = unsafe { fetch!($nearest, temperature, b, at) };
+                // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
+                let rho = _mm256_max_ps(v, _mm256_setzero_ps());
+                let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
+                let table = optics.colours();
+                let (lo, inv_step, last) = table.mapping();
+                let entries = table.entries().as_flattened();
+                let x = _mm256_mul_ps(_mm256_sub_ps(log_t, splat(lo)), splat(inv_step));
+                let x = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), splat(last));
+                let n = (entries.len() / 3) as i32;
+                let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(n - 2));
+                let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+                let i3 = &lanes_i32(_mm256_mullo_epi32(i, _mm256_set1_epi32(3)));
+                let e = _mm256_mul_ps(rho, splat(optics.emission_per_density()));
+                let k = optics.extinction_per_density();
+                let mut out = Segments {
+                    radiance: [_mm256_setzero_ps(); 3],
+                    transmittance: [_mm256_setzero_ps(); 3],
+                    grey: false,
+                };
+                for (c, &kc) in k.iter().enumerate() {
+                    // SAFETY: `i ≤ entries − 2`, so `3i + 5` is inside the flattened table.
+                    let colour = unsafe {
+                        lerp(
+                            gather(entries, i3, c as i32),
+                            gather(entries, i3, 3 + c as i32),
+                            f,
+                        )
+                    };
+                    let kc = _mm256_mul_ps(splat(kc), rho);
+                    let tau = _mm256_mul_ps(kc, dt);
+                    let tr = exp_neg(tau);
+                    let w = emitted(tr, kc, tau, dt);
+                    out.radiance[c] = _mm256_mul_ps(_mm256_mul_ps(colour, e), w);
+                    out.transmittance[c] = tr;
+                }
+                out
+            }
         }
-    }
+    }};
 }
+pub(super) use shade;
 
 /// Composite the first `m` of eight segments in order, as `RayState::apply` does; true
 /// when the ray became opaque (then only the samples up to that one count).
@@ -404,8 +425,8 @@ unsafe fn run<const NEAREST: bool>(
             continue;
         }
         let m = (p.n - i).min(WIDTH as u64) as usize;
-        // SAFETY: forwarded from the caller.
-        let segments = unsafe { shade::<NEAREST>(s, b, &at, dt) };
+        // `shade!`'s look-ups rely on this function's own safety contract.
+        let segments = shade!(NEAREST, s, b, &at, dt);
         // A test after the last sample too, unlike `Path::run`: the ray is opaque either
         // way and the block ends there, so the image is the same.
         if composite(ray, &segments, m, v.stop_below, &mut taken) {

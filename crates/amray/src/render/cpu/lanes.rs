@@ -71,6 +71,90 @@ pub(super) unsafe fn gather(values: &[f32], index: &[i32; 8], offset: i32) -> __
     )
 }
 
+/// `values[index + offset]` and `values[index + offset + 1]` per lane, as two vectors:
+/// [`gather`] twice, with one 64-bit load per lane in place of two 32-bit ones (the
+/// x-neighbours of a trilinear look-up are adjacent).
+///
+/// # Safety
+/// Every lane's `index + offset` and `index + offset + 1` must be in `0..values.len()`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn gather_pairs(
+    values: &[f32],
+    index: &[i32; 8],
+    offset: i32,
+) -> (__m256, __m256) {
+    debug_assert!(index.iter().all(|&i| {
+        let i = i + offset;
+        i >= 0 && (i as usize + 1) < values.len()
+    }));
+    // SAFETY: the caller guarantees both floats of every lane's pair are inside
+    // `values`; `_mm_loadl_epi64` reads 8 bytes unaligned.
+    let pair = |k: usize| unsafe {
+        let p = values.as_ptr().add((index[k] + offset) as usize);
+        _mm_castsi128_ps(_mm_loadl_epi64(p.cast()))
+    };
+    // Lanes (0, 1, 4, 5) in `a` and (2, 3, 6, 7) in `b`, pairs in 64-bit halves, so that
+    // one in-lane shuffle of `a` and `b` puts the lanes back in order.
+    let join = |x: __m128, y: __m128| _mm_movelh_ps(x, y);
+    let a = _mm256_set_m128(join(pair(4), pair(5)), join(pair(0), pair(1)));
+    let b = _mm256_set_m128(join(pair(6), pair(7)), join(pair(2), pair(3)));
+    (
+        _mm256_shuffle_ps::<0b10_00_10_00>(a, b),
+        _mm256_shuffle_ps::<0b11_01_11_01>(a, b),
+    )
+}
+
+/// Rows of eight consecutive floats, `values[index + c]` for `c` in `0..8`, one row per
+/// lane, transposed: element `c` of every lane's row in vector `c`. Eight 32-byte loads
+/// and a 24-shuffle transpose in place of eight [`gather`]s (64 loads, 56 inserts).
+///
+/// # Safety
+/// Every lane's `index..index + 8` must be inside `values`.
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn gather_rows(values: &[f32], index: &[i32; 8]) -> [__m256; 8] {
+    debug_assert!(
+        index
+            .iter()
+            .all(|&i| i >= 0 && (i as usize + 8) <= values.len())
+    );
+    // SAFETY: the caller guarantees every lane's row is inside `values`; unaligned.
+    let row = |k: usize| unsafe { _mm256_loadu_ps(values.as_ptr().add(index[k] as usize)) };
+    let r: [__m256; 8] = std::array::from_fn(row);
+    let t = [
+        _mm256_unpacklo_ps(r[0], r[1]),
+        _mm256_unpackhi_ps(r[0], r[1]),
+        _mm256_unpacklo_ps(r[2], r[3]),
+        _mm256_unpackhi_ps(r[2], r[3]),
+        _mm256_unpacklo_ps(r[4], r[5]),
+        _mm256_unpackhi_ps(r[4], r[5]),
+        _mm256_unpacklo_ps(r[6], r[7]),
+        _mm256_unpackhi_ps(r[6], r[7]),
+    ];
+    // Elements (c, c + 4) of rows 0..4 in `s[c]`, of rows 4..8 in `s[c + 4]`.
+    let s = [
+        _mm256_shuffle_ps::<0b01_00_01_00>(t[0], t[2]),
+        _mm256_shuffle_ps::<0b11_10_11_10>(t[0], t[2]),
+        _mm256_shuffle_ps::<0b01_00_01_00>(t[1], t[3]),
+        _mm256_shuffle_ps::<0b11_10_11_10>(t[1], t[3]),
+        _mm256_shuffle_ps::<0b01_00_01_00>(t[4], t[6]),
+        _mm256_shuffle_ps::<0b11_10_11_10>(t[4], t[6]),
+        _mm256_shuffle_ps::<0b01_00_01_00>(t[5], t[7]),
+        _mm256_shuffle_ps::<0b11_10_11_10>(t[5], t[7]),
+    ];
+    [
+        _mm256_permute2f128_ps::<0x20>(s[0], s[4]),
+        _mm256_permute2f128_ps::<0x20>(s[1], s[5]),
+        _mm256_permute2f128_ps::<0x20>(s[2], s[6]),
+        _mm256_permute2f128_ps::<0x20>(s[3], s[7]),
+        _mm256_permute2f128_ps::<0x31>(s[0], s[4]),
+        _mm256_permute2f128_ps::<0x31>(s[1], s[5]),
+        _mm256_permute2f128_ps::<0x31>(s[2], s[6]),
+        _mm256_permute2f128_ps::<0x31>(s[3], s[7]),
+    ]
+}
+
 /// The eight lanes as an array.
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -161,6 +245,34 @@ mod tests {
             for l in 0..8 {
                 let want = crate::fast_exp::exp_neg(x[l]);
                 assert_eq!(got[l].to_bits(), want.to_bits(), "{}", x[l]);
+            }
+        }
+    }
+
+    #[test]
+    fn pair_and_row_gathers_equal_lane_by_lane_gathers() {
+        if !std::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        // SAFETY: AVX2 is present (checked above).
+        unsafe { check_gathers() }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn check_gathers() {
+        let values: Vec<f32> = (0..300).map(|i| (i * 37 % 101) as f32 - 0.5).collect();
+        for trial in 0..200 {
+            let index: [i32; 8] = std::array::from_fn(|k| ((trial * 13 + k * 29) % 290) as i32);
+            // SAFETY: every index + 9 < 300.
+            let (even, odd) = unsafe { gather_pairs(&values, &index, 1) };
+            let rows = unsafe { gather_rows(&values, &index) };
+            for k in 0..8 {
+                let i = index[k] as usize;
+                assert_eq!(lanes(even)[k], values[i + 1], "{index:?}");
+                assert_eq!(lanes(odd)[k], values[i + 2], "{index:?}");
+                for (c, row) in rows.iter().enumerate() {
+                    assert_eq!(lanes(*row)[k], values[i + c], "lane {k} element {c}");
+                }
             }
         }
     }

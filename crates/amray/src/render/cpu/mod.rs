@@ -15,6 +15,8 @@ use rayon::prelude::*;
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
+#[cfg(target_arch = "x86_64")]
+mod ray_packets;
 
 use super::{Interpolation, RenderOptions, RenderStats};
 use crate::brick::{Bricks, MACRO_SHIFT};
@@ -43,6 +45,8 @@ pub struct Volume<'a> {
     pub secondary: Option<&'a Bricks>,
     /// Per brick, per macrocell: true when every value it holds is invisible.
     invisible: Vec<Vec<bool>>,
+    /// Per brick: true when some macrocell of it is invisible.
+    any_invisible: Vec<bool>,
     /// Per kD-tree node: true when every block below it is invisible.
     pruned: Vec<bool>,
 }
@@ -86,7 +90,7 @@ impl<'a> Volume<'a> {
         secondary: Option<&'a Bricks>,
         optics: &'a Optics,
     ) -> Volume<'a> {
-        let invisible = bricks
+        let invisible: Vec<Vec<bool>> = bricks
             .all()
             .par_iter()
             .map(|b| {
@@ -97,6 +101,7 @@ impl<'a> Volume<'a> {
                     .collect()
             })
             .collect();
+        let any_invisible = invisible.iter().map(|m| m.contains(&true)).collect();
         let pruned = partition.subtree_all(|b| {
             let brick = bricks.get(b as usize);
             optics.is_invisible(brick.min, brick.max)
@@ -107,6 +112,7 @@ impl<'a> Volume<'a> {
             optics,
             secondary,
             invisible,
+            any_invisible,
             pruned,
         }
     }
@@ -184,8 +190,28 @@ fn render_tile(
 ) -> (Vec<RayState>, u64, u64) {
     let x1 = (x0 + TILE).min(frame.width());
     let y1 = (y0 + TILE).min(frame.height());
-    let mut out = Vec::with_capacity(((x1 - x0) * (y1 - y0)) as usize);
+    let (tw, th) = (x1 - x0, y1 - y0);
+    let mut out = Vec::with_capacity((tw * th) as usize);
     let mut counters = (0u64, 0u64);
+    #[cfg(target_arch = "x86_64")]
+    if opts.kernel == super::Kernel::Rays && std::is_x86_feature_detected!("avx2") {
+        let (pw, ph) = ray_packets::PACKET_SIZE;
+        out.resize((tw * th) as usize, RayState::default());
+        let mut pixels = Vec::with_capacity((pw * ph) as usize);
+        for py in (y0..y1).step_by(ph as usize) {
+            for px in (x0..x1).step_by(pw as usize) {
+                pixels.clear();
+                for y in py..(py + ph).min(y1) {
+                    pixels.extend((px..(px + pw).min(x1)).map(|x| (x, y)));
+                }
+                let states = ray_packets::cast_packet(volume, frame, opts, &pixels, &mut counters);
+                for (&(x, y), s) in pixels.iter().zip(states) {
+                    out[((y - y0) * tw + (x - x0)) as usize] = s;
+                }
+            }
+        }
+        return (out, counters.0, counters.1);
+    }
     for y in y0..y1 {
         for x in x0..x1 {
             let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
@@ -205,20 +231,25 @@ pub fn cast(
     d: [f64; 3],
     counters: &mut (u64, u64),
 ) -> RayState {
-    let o = if frame.is_perspective() {
-        o
-    } else {
-        let (lo, hi) = volume.partition.domain_bounds();
-        let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-        let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
-        let to_centre = (0..3)
-            .map(|a| (centre[a] - o[a]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let back = diag + to_centre;
-        [0, 1, 2].map(|a| o[a] - back * d[a])
-    };
+    let o = ray_origin(volume, frame, o, d);
     integrate_ray(volume, opts, o, d, 0.0, f64::INFINITY, counters)
+}
+
+/// Where a camera ray starts: at the eye for perspective, and moved back along `d` for
+/// orthographic rays, so that they see the whole domain along the view.
+fn ray_origin(volume: &Volume, frame: &Frame, o: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+    if frame.is_perspective() {
+        return o;
+    }
+    let (lo, hi) = volume.partition.domain_bounds();
+    let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+    let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+    let to_centre = (0..3)
+        .map(|a| (centre[a] - o[a]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let back = diag + to_centre;
+    [0, 1, 2].map(|a| o[a] - back * d[a])
 }
 
 /// Integrate the ray `o + t d` (unit `d`) over `t` in `[t_min, t_max]` inside the domain.
@@ -255,6 +286,66 @@ struct Visit {
     t1: f64,
 }
 
+/// What marching one block needs besides the ray: the same for every ray crossing it.
+struct BlockMarch<'v> {
+    block: usize,
+    values: &'v [f32],
+    dims: [usize; 3],
+    /// Per-level step `h = s · min dx`.
+    h: f64,
+    dx: [f64; 3],
+    prob_lo: [f64; 3],
+    /// The brick's first sample index.
+    lo: [i64; 3],
+    /// 0.5 for cell centres, 0 for vertices.
+    shift: f64,
+    nearest: bool,
+    skip: Skip<'v>,
+    stop_below: f32,
+}
+
+impl<'v> BlockMarch<'v> {
+    fn new(volume: &'v Volume, opts: &RenderOptions, block: usize) -> BlockMarch<'v> {
+        let part = volume.partition;
+        let brick = volume.bricks.get(block);
+        let level = part.blocks()[block].level as usize;
+        let dx = part.level_dx()[level];
+        let centred = volume.bricks.centering() == Centering::Cell;
+        BlockMarch {
+            block,
+            values: &brick.values,
+            dims: brick.dims(),
+            h: opts.step * dx[0].min(dx[1]).min(dx[2]),
+            dx,
+            prob_lo: part.domain_bounds().0,
+            lo: brick.samples.lo,
+            shift: if centred { 0.5 } else { 0.0 },
+            nearest: opts.interpolation == Interpolation::Nearest && centred,
+            skip: Skip {
+                // Bricks with no invisible macrocell test none.
+                invisible: if opts.skip_empty && volume.any_invisible[block] {
+                    &volume.invisible[block]
+                } else {
+                    &[]
+                },
+                dims: brick.macros.dims,
+            },
+            stop_below: (1.0 - opts.termination) as f32,
+        }
+    }
+
+    /// The samples of the ray `o + t d` over `t0..t1` in this block.
+    #[inline(always)]
+    fn path(&self, o: [f64; 3], d: [f64; 3], t: (f64, f64)) -> Path {
+        Path::new(o, d, self.prob_lo, self.dx, self.lo, self.shift, t, self.h)
+    }
+
+    /// The temperature bricks' values for this block, if the volume has them.
+    fn secondary(&self, volume: &'v Volume) -> Option<&'v [f32]> {
+        volume.secondary.map(|s| &s.get(self.block).values[..])
+    }
+}
+
 /// March through one block with the level's step; returns the samples taken and the
 /// sample positions skipped as invisible.
 fn march(
@@ -265,34 +356,27 @@ fn march(
     d: [f64; 3],
     ray: &mut RayState,
 ) -> (u64, u64) {
-    let part = volume.partition;
-    let brick = volume.bricks.get(v.block);
-    let level = part.blocks()[v.block].level as usize;
-    let dx = part.level_dx()[level];
-    let h = opts.step * dx[0].min(dx[1]).min(dx[2]);
-    let (t0, t1) = (v.t0, v.t1);
-    let stop_below = (1.0 - opts.termination) as f32;
-    let (prob_lo, _) = part.domain_bounds();
-    let centred = volume.bricks.centering() == Centering::Cell;
-    let shift = if centred { 0.5 } else { 0.0 };
-    let path = Path::new(o, d, prob_lo, dx, brick.samples.lo, shift, (t0, t1), h);
-    let (values, dims) = (&brick.values[..], brick.dims());
-    let nearest = opts.interpolation == Interpolation::Nearest && centred;
-    let skip = Skip {
-        invisible: if opts.skip_empty {
-            &volume.invisible[v.block]
-        } else {
-            &[]
-        },
-        dims: brick.macros.dims,
-    };
+    let blk = BlockMarch::new(volume, opts, v.block);
+    march_path(volume, opts, &blk, &blk.path(o, d, (v.t0, v.t1)), ray)
+}
+
+/// March one ray's `path` through the block `blk`.
+fn march_path(
+    volume: &Volume,
+    opts: &RenderOptions,
+    blk: &BlockMarch,
+    path: &Path,
+    ray: &mut RayState,
+) -> (u64, u64) {
+    let (values, dims, nearest, stop_below) = (blk.values, blk.dims, blk.nearest, blk.stop_below);
+    let skip = &blk.skip;
     #[cfg(target_arch = "x86_64")]
-    if opts.kernel == super::Kernel::Packets {
+    if opts.kernel != super::Kernel::Scalar {
         let prepared = avx2::Prepared {
-            path: &path,
-            skip: &skip,
+            path,
+            skip,
             values,
-            secondary: volume.secondary.map(|s| &s.get(v.block).values[..]),
+            secondary: blk.secondary(volume),
             dims,
             nearest,
             stop_below,
@@ -301,34 +385,32 @@ fn march(
             return counts;
         }
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = opts;
     // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
     // either and the grey colormap case needs one exponential per sample.
     match (volume.optics, nearest) {
         (Optics::Projection, true) => path.run(
             ray,
             stop_below,
-            &skip,
+            skip,
             &Nearest::new(values, dims),
             &EmitOnly,
         ),
         (Optics::Projection, false) => path.run(
             ray,
             stop_below,
-            &skip,
+            skip,
             &Trilinear::new(values, dims),
             &EmitOnly,
         ),
-        (Optics::Table(t), true) => path.run(
-            ray,
-            stop_below,
-            &skip,
-            &Nearest::new(values, dims),
-            &Grey(t),
-        ),
+        (Optics::Table(t), true) => {
+            path.run(ray, stop_below, skip, &Nearest::new(values, dims), &Grey(t))
+        }
         (Optics::Table(t), false) => path.run(
             ray,
             stop_below,
-            &skip,
+            skip,
             &Trilinear::new(values, dims),
             &Grey(t),
         ),
@@ -336,8 +418,8 @@ fn march(
             // Without temperature bricks every sample is as cold as the table goes
             // (made only then: this runs once per block a ray crosses).
             let cold;
-            let temperature = match volume.secondary {
-                Some(s) => &s.get(v.block).values[..],
+            let temperature = match blk.secondary(volume) {
+                Some(t) => t,
                 None => {
                     cold = vec![f32::NAN; values.len()];
                     &cold[..]
@@ -348,15 +430,9 @@ fn march(
                 temperature,
             };
             if nearest {
-                path.run(ray, stop_below, &skip, &Nearest::new(values, dims), &shade)
+                path.run(ray, stop_below, skip, &Nearest::new(values, dims), &shade)
             } else {
-                path.run(
-                    ray,
-                    stop_below,
-                    &skip,
-                    &Trilinear::new(values, dims),
-                    &shade,
-                )
+                path.run(ray, stop_below, skip, &Trilinear::new(values, dims), &shade)
             }
         }
     }
