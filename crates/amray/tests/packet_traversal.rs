@@ -83,12 +83,12 @@ fn packets_visit_what_single_rays_visit() {
                 });
             }
             let mut got: Vec<Vec<(u32, u64, u64)>> = vec![Vec::new(); PACKET];
-            part.traverse_packet(&rays, lanes, t_range, &pruned, |b, spans| {
-                assert_eq!(spans.mask & !lanes, 0, "only lanes asked for");
+            part.traverse_packet(&rays, lanes, t_range, &pruned, |b, mask, spans| {
+                assert_eq!(mask & !lanes, 0, "only lanes asked for");
                 // One visit serving several lanes: the point of packets.
-                shared += usize::from(spans.mask.count_ones() > 1);
+                shared += usize::from(mask.count_ones() > 1);
                 let mut go_on = 0;
-                for k in lanes_of(spans.mask) {
+                for k in lanes_of(mask) {
                     got[k].push((b, spans.t0[k].to_bits(), spans.t1[k].to_bits()));
                     if !stops(k, got[k].len(), seed) {
                         go_on |= 1 << k;

@@ -53,12 +53,10 @@ impl RayPacket {
     }
 }
 
-/// The lanes present at a node, with each one's interval; lanes outside `mask` hold
-/// stale values.
+/// Each lane's interval at a node (meaningful for the lanes present there; the others
+/// hold stale values). 128 bytes, so that copies stay a few vector moves.
 #[derive(Clone, Copy, Debug)]
 pub struct Spans {
-    /// The lanes present.
-    pub mask: LaneMask,
     /// Per lane, where the ray enters.
     pub t0: [f64; PACKET],
     /// Per lane, where the ray leaves.
@@ -73,9 +71,9 @@ pub fn lanes_of(mask: LaneMask) -> impl Iterator<Item = usize> {
 impl Partition {
     /// Visit the blocks the rays of `lanes` in `rays` cross for `t` in `[t_min, t_max]`,
     /// front to back per ray, skipping every node `n` with `pruned[n]` (an empty slice
-    /// prunes nothing). `visit(block, spans)` gets the lanes crossing the block with their
-    /// intervals and returns those of them that go on (e.g. not yet opaque); a lane that
-    /// stops is never visited again.
+    /// prunes nothing). `visit(block, lanes, spans)` gets the lanes crossing the block and
+    /// their intervals and returns those of them that go on (e.g. not yet opaque); a lane
+    /// that stops is never visited again.
     ///
     /// When lanes would need the two children of a split in opposite orders (rays on
     /// both sides of a plane, which the rays of one camera rarely are), the packet walks
@@ -86,30 +84,33 @@ impl Partition {
         lanes: LaneMask,
         (t_min, t_max): (f64, f64),
         pruned: &[bool],
-        mut visit: impl FnMut(u32, &Spans) -> LaneMask,
+        mut visit: impl FnMut(u32, LaneMask, &Spans) -> LaneMask,
     ) {
         let mut span = Spans {
-            mask: 0,
             t0: [0.0; PACKET],
             t1: [0.0; PACKET],
         };
+        let mut mask: LaneMask = 0;
         for k in lanes_of(lanes) {
             let (o, d) = rays.ray(k);
             if let Some((a, b)) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi) {
                 let (ta, tb) = (a.max(t_min), b.min(t_max));
                 if ta < tb {
-                    span.mask |= 1 << k;
+                    mask |= 1 << k;
                     (span.t0[k], span.t1[k]) = (ta, tb);
                 }
             }
         }
-        let mut alive = span.mask;
-        let mut stack: Vec<(u32, Spans)> = Vec::with_capacity(self.depth);
+        let mut alive = mask;
+        // The far children still to visit: nodes with their lanes, and their intervals.
+        let mut pending: Vec<(u32, LaneMask)> = Vec::with_capacity(self.depth);
+        let mut pending_spans: Vec<Spans> = Vec::with_capacity(self.depth);
         let mut node = self.root;
         let (mut lo, mut hi) = (span, span);
+        let splitter = Splitter::new();
         loop {
-            span.mask &= alive;
-            let skip = span.mask == 0 || pruned.get(node as usize).copied().unwrap_or(false);
+            mask &= alive;
+            let skip = mask == 0 || pruned.get(node as usize).copied().unwrap_or(false);
             if !skip {
                 match self.nodes[node as usize] {
                     Node::Split {
@@ -118,29 +119,35 @@ impl Partition {
                         low,
                         high,
                         ..
-                    } => match split(rays, &span, axis as usize, plane, &mut lo, &mut hi) {
-                        Some(high_first) => {
+                    } => match splitter.split(
+                        rays,
+                        (mask, &span),
+                        (axis as usize, plane),
+                        &mut lo,
+                        &mut hi,
+                    ) {
+                        Some((low_mask, high_mask, high_first)) => {
                             let (first, second) = if high_first {
-                                ((high, hi), (low, lo))
+                                ((high, high_mask, &hi), (low, low_mask, &lo))
                             } else {
-                                ((low, lo), (high, hi))
+                                ((low, low_mask, &lo), (high, high_mask, &hi))
                             };
-                            if second.1.mask != 0 {
-                                stack.push(second);
+                            if second.1 != 0 {
+                                pending.push((second.0, second.1));
+                                pending_spans.push(*second.2);
                             }
-                            if first.1.mask != 0 {
-                                (node, span) = first;
+                            if first.1 != 0 {
+                                (node, mask, span) = (first.0, first.1, *first.2);
                                 continue;
                             }
                         }
                         None => {
-                            for k in lanes_of(span.mask) {
+                            for k in lanes_of(mask) {
                                 let (o, d) = rays.ray(k);
                                 let mut one = |b: u32, t0: f64, t1: f64| {
                                     let mut s = span;
-                                    s.mask = 1 << k;
                                     (s.t0[k], s.t1[k]) = (t0, t1);
-                                    visit(b, &s) != 0
+                                    visit(b, 1 << k, &s) != 0
                                 };
                                 let range = (span.t0[k], span.t1[k]);
                                 if !self.walk(node, o, d, range, pruned, &mut one) {
@@ -150,24 +157,72 @@ impl Partition {
                         }
                     },
                     Node::Leaf { block } => {
-                        let on = visit(block, &span) & span.mask;
-                        alive &= !span.mask | on;
+                        let on = visit(block, mask, &span) & mask;
+                        alive &= !mask | on;
                     }
                 }
             }
-            match stack.pop() {
-                Some(next) => (node, span) = next,
-                None => return,
+            match (pending.pop(), pending_spans.pop()) {
+                (Some((n, m)), Some(s)) => (node, mask, span) = (n, m, s),
+                _ => return,
             }
         }
     }
 }
 
+/// How splits are decided on this CPU: with AVX2 where the CPU has it (four lanes per
+/// vector, masks from one instruction), else lane by lane.
+struct Splitter {
+    #[cfg(target_arch = "x86_64")]
+    avx2: bool,
+}
+
+impl Splitter {
+    fn new() -> Splitter {
+        Splitter {
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::is_x86_feature_detected!("avx2"),
+        }
+    }
+
+    /// [`split`]: the lanes in the low and the high child and whether high goes first.
+    #[inline]
+    fn split(
+        &self,
+        rays: &RayPacket,
+        (mask, span): (LaneMask, &Spans),
+        (axis, plane): (usize, f64),
+        low: &mut Spans,
+        high: &mut Spans,
+    ) -> Option<(LaneMask, LaneMask, bool)> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: AVX2 is present (checked in `new`).
+            let lanes = unsafe { split_avx2(rays, span, axis, plane, low, high) };
+            return order(mask, lanes);
+        }
+        order(mask, split(rays, span, axis, plane, low, high))
+    }
+}
+
+/// Lanes of a split as `split` finds them: in the low child, in the high child, crossing
+/// both low first, crossing both high first (every lane, present or not).
+type SplitLanes = [LaneMask; 4];
+
+/// The lanes of `mask` in each child and whether the packet goes high first, or `None`
+/// when lanes crossing both children need them in opposite orders.
+fn order(
+    mask: LaneMask,
+    [low, high, low_first, high_first]: SplitLanes,
+) -> Option<(LaneMask, LaneMask, bool)> {
+    let (low_first, high_first) = (low_first & mask, high_first & mask);
+    (low_first == 0 || high_first == 0).then_some((low & mask, high & mask, high_first != 0))
+}
+
 /// Each lane's intervals in the low and high children of a split at `plane` on `axis`,
-/// decided as the single-ray traversal decides them, into `low` and `high`; whether
-/// the packet goes high first, or `None` when lanes crossing both children need them
-/// in opposite orders. Every lane is computed and the absent ones masked off after:
-/// branches on each lane's case mispredicted more than the arithmetic costs.
+/// decided as the single-ray traversal decides them, into `low` and `high`, and which
+/// lanes are in which child. Every lane is computed (absent ones are masked off by the
+/// caller): branches on each lane's case mispredicted more than the arithmetic costs.
 fn split(
     rays: &RayPacket,
     span: &Spans,
@@ -175,7 +230,7 @@ fn split(
     plane: f64,
     low: &mut Spans,
     high: &mut Spans,
-) -> Option<bool> {
+) -> SplitLanes {
     let (o, d, inv) = (&rays.o[axis], &rays.d[axis], &rays.inv[axis]);
     let mut lanes = [[false; PACKET]; 4];
     for k in 0..PACKET {
@@ -203,10 +258,120 @@ fn split(
         lanes[2][k] = both & low_is_near;
         lanes[3][k] = both & !low_is_near;
     }
-    let [low_in, high_in, low_first, high_first] =
-        lanes.map(|l| (0..PACKET).fold(0u8, |m, k| m | (u8::from(l[k]) << k)));
-    low.mask = low_in & span.mask;
-    high.mask = high_in & span.mask;
-    let (low_first, high_first) = (low_first & span.mask, high_first & span.mask);
-    (low_first == 0 || high_first == 0).then_some(high_first != 0)
+    lanes.map(|l| (0..PACKET).fold(0u8, |m, k| m | (u8::from(l[k]) << k)))
+}
+
+/// [`split`] four lanes per AVX vector, with the same comparisons (ordered, so NaN
+/// compares false as in the scalar code) and the same products: bit-identical.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn split_avx2(
+    rays: &RayPacket,
+    span: &Spans,
+    axis: usize,
+    plane: f64,
+    low: &mut Spans,
+    high: &mut Spans,
+) -> SplitLanes {
+    use std::arch::x86_64::*;
+    // SAFETY (all loads and stores): every array has eight f64, read or written four
+    // at a time at offsets 0 and 4, unaligned.
+    let load = |v: &[f64; PACKET], at: usize| unsafe { _mm256_loadu_pd(v.as_ptr().add(at)) };
+    let store = |v: __m256d, out: &mut [f64; PACKET], at: usize| unsafe {
+        _mm256_storeu_pd(out.as_mut_ptr().add(at), v)
+    };
+    let (p, zero) = (_mm256_set1_pd(plane), _mm256_setzero_pd());
+    let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    let mut lanes = [0u8; 4];
+    for at in [0, 4] {
+        let (oa, da) = (load(&rays.o[axis], at), load(&rays.d[axis], at));
+        let (ta, tb) = (load(&span.t0, at), load(&span.t1, at));
+        let ts = _mm256_mul_pd(_mm256_sub_pd(p, oa), load(&rays.inv[axis], at));
+        let low_is_near = _mm256_or_pd(
+            _mm256_cmp_pd::<_CMP_LT_OQ>(oa, p),
+            _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(oa, p),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(da, zero),
+            ),
+        );
+        let near_only = _mm256_or_pd(
+            _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(da, zero),
+                _mm256_cmp_pd::<_CMP_GE_OQ>(ts, tb),
+            ),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(ts, zero),
+        );
+        let far_only = _mm256_andnot_pd(near_only, _mm256_cmp_pd::<_CMP_LE_OQ>(ts, ta));
+        let both = _mm256_xor_pd(_mm256_or_pd(near_only, far_only), ones);
+        let near_t1 = _mm256_blendv_pd(tb, ts, both);
+        let far_t0 = _mm256_blendv_pd(ta, ts, both);
+        store(_mm256_blendv_pd(far_t0, ta, low_is_near), &mut low.t0, at);
+        store(_mm256_blendv_pd(tb, near_t1, low_is_near), &mut low.t1, at);
+        store(_mm256_blendv_pd(ta, far_t0, low_is_near), &mut high.t0, at);
+        store(_mm256_blendv_pd(near_t1, tb, low_is_near), &mut high.t1, at);
+        let (near_in, far_in) = (
+            _mm256_xor_pd(far_only, ones),
+            _mm256_xor_pd(near_only, ones),
+        );
+        let bits = |v: __m256d| (_mm256_movemask_pd(v) as u8) << at;
+        lanes[0] |= bits(_mm256_blendv_pd(far_in, near_in, low_is_near));
+        lanes[1] |= bits(_mm256_blendv_pd(near_in, far_in, low_is_near));
+        lanes[2] |= bits(_mm256_and_pd(both, low_is_near));
+        lanes[3] |= bits(_mm256_andnot_pd(low_is_near, both));
+    }
+    lanes
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use crate::testing::SplitMix;
+
+    /// The AVX2 split and the lane-by-lane split agree bit for bit, including rays
+    /// parallel to the plane, rays starting on it and crossings at interval ends.
+    #[test]
+    fn avx2_split_equals_the_lane_by_lane_split() {
+        if !std::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = SplitMix::new(5);
+        // One of `choices`, or (for the last) a fresh random number in [0, 1).
+        let pick = |rng: &mut SplitMix, choices: &[f64]| {
+            let i = rng.range(0, choices.len() as i64 + 1) as usize;
+            choices.get(i).copied().unwrap_or_else(|| rng.unit())
+        };
+        for _ in 0..20_000 {
+            let plane = pick(&mut rng, &[0.0, 0.5, 1.0]);
+            let mut rays = RayPacket::default();
+            let mut span = Spans {
+                t0: [0.0; PACKET],
+                t1: [0.0; PACKET],
+            };
+            for k in 0..PACKET {
+                let o = [0; 3].map(|_| pick(&mut rng, &[plane, -1.0, 2.0]));
+                let d = [0; 3].map(|_| pick(&mut rng, &[0.0, -0.0, 1.0, -1.0, -0.3]));
+                rays.set(k, o, d);
+                let a = pick(&mut rng, &[0.0, 0.5]);
+                span.t0[k] = a;
+                span.t1[k] = a + pick(&mut rng, &[0.5, 1.0]);
+            }
+            let axis = rng.range(0, 3) as usize;
+            let (mut lo, mut hi, mut lo2, mut hi2) = (span, span, span, span);
+            let scalar = split(&rays, &span, axis, plane, &mut lo, &mut hi);
+            // SAFETY: AVX2 is present (checked above).
+            let vector = unsafe { split_avx2(&rays, &span, axis, plane, &mut lo2, &mut hi2) };
+            assert_eq!(scalar, vector);
+            let bits = |s: &Spans| {
+                s.t0.iter()
+                    .chain(&s.t1)
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&lo), bits(&lo2));
+            assert_eq!(bits(&hi), bits(&hi2));
+        }
+    }
 }

@@ -11,7 +11,7 @@
 use std::arch::x86_64::*;
 
 use super::lanes::{
-    emitted, exp_neg, gather, gather_pairs, gather_rows, lanes, lanes_i32, lerp, limit,
+    emitted, exp_neg, gather, gather_edges, gather_rows, lanes, lanes_i32, lerp, limit,
     linear_index, splat, truncate,
 };
 use super::{Path, Skip, Trilinear};
@@ -168,14 +168,17 @@ pub(super) fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At 
 }
 
 /// The reconstructed value of `values` (laid out as the brick `b`) at eight samples `at`
-/// located on it, for `NEAREST` or trilinear reconstruction. A macro, not a function:
-/// called four times in `shade`, a target-feature function was left out of line, and
-/// the call (vectors passed through memory) cost more than the look-up.
+/// located on it, for `NEAREST` or trilinear reconstruction; `pairs` when the brick has
+/// more than one sample across x (then its x-neighbours are adjacent and load as pairs).
+/// A macro, not a function: called four times in `shade`, a target-feature function
+/// was left out of line, and the call (vectors passed through memory) cost more than
+/// the look-up.
 ///
-/// Safety: `values.len()` must equal the brick's, and `at` must come from [`locate`] on
-/// it (see `BrickLanes`: every index `base + offset` is then inside the brick).
+/// Safety: `values.len()` must equal the brick's, `at` must come from [`locate`] on it
+/// (see `BrickLanes`: every index `base + offset` is then inside the brick), and `pairs`
+/// must hold only if `b.offsets[1] == 1`.
 macro_rules! fetch {
-    ($nearest:expr, $values:expr, $b:expr, $at:expr) => {{
+    ($nearest:expr, $pairs:expr, $values:expr, $b:expr, $at:expr) => {{
         let (values, b, at): (&[f32], &BrickLanes, &At) = ($values, $b, $at);
         debug_assert_eq!(values.len(), b.values.len());
         let base = &lanes_i32(at.base);
@@ -186,8 +189,8 @@ macro_rules! fetch {
             let [fx, fy, fz] = at.f;
             // The four x-edges of the cell: adjacent pairs when the brick has more than
             // one sample across x (the +x neighbour is then the next value).
-            let edges = if o[1] == 1 {
-                [o[0], o[2], o[4], o[6]].map(|e| gather_pairs(values, base, e))
+            let edges = if $pairs {
+                gather_edges(values, base, [o[0], o[2], o[4], o[6]])
             } else {
                 [0, 2, 4, 6].map(|e| (gather(values, base, o[e]), gather(values, base, o[e + 1])))
             };
@@ -207,18 +210,19 @@ pub(super) struct Segments {
 }
 
 /// Shade eight located samples over length `dt`, as the scalar `Shade` impls do:
-/// `shade!(NEAREST, shade, brick, at, dt)` gives the [`Segments`]. A macro, as `fetch!`
+/// `shade!(NEAREST, pairs, shade, brick, at, dt)` gives the [`Segments`] (`pairs` as
+/// for `fetch!`). A macro, as `fetch!`
 /// is: as a target-feature function it was left out of line once two loops called it,
 /// and passing the look-ups and segments through memory made the call a fifth of the
 /// shading time.
 ///
 /// Safety: as `fetch!`, for the brick's values and the temperature bricks.
 macro_rules! shade {
-    ($nearest:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
+    ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
         let (s, b, at, dt): (&Shade, &BrickLanes, &At, __m256) = ($s, $b, $at, $dt);
 
         // SAFETY: forwarded from the caller.
-        let v = unsafe { fetch!($nearest, b.values, b, at) };
+        let v = unsafe { fetch!($nearest, $pairs, b.values, b, at) };
         match s {
             Shade::Emit => Segments {
                 radiance: [_mm256_mul_ps(v, dt); 3],
@@ -261,7 +265,7 @@ macro_rules! shade {
                 temperature,
             } => {
                 // SAFETY: forwarded from the caller (same layout as the brick).
-                let log_t = unsafe { fetch!($nearest, temperature, b, at) };
+                let log_t = unsafe { fetch!($nearest, $pairs, temperature, b, at) };
                 // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
                 let rho = _mm256_max_ps(v, _mm256_setzero_ps());
                 let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
@@ -426,7 +430,7 @@ unsafe fn run<const NEAREST: bool>(
         }
         let m = (p.n - i).min(WIDTH as u64) as usize;
         // `shade!`'s look-ups rely on this function's own safety contract.
-        let segments = shade!(NEAREST, s, b, &at, dt);
+        let segments = shade!(NEAREST, b.offsets[1] == 1, s, b, &at, dt);
         // A test after the last sample too, unlike `Path::run`: the ray is opaque either
         // way and the block ends there, so the image is the same.
         if composite(ray, &segments, m, v.stop_below, &mut taken) {

@@ -71,38 +71,49 @@ pub(super) unsafe fn gather(values: &[f32], index: &[i32; 8], offset: i32) -> __
     )
 }
 
-/// `values[index + offset]` and `values[index + offset + 1]` per lane, as two vectors:
-/// [`gather`] twice, with one 64-bit load per lane in place of two 32-bit ones (the
-/// x-neighbours of a trilinear look-up are adjacent).
+/// The four x-edges of trilinear cells: for each offset `e` of `offsets`,
+/// `values[index + e]` and `values[index + e + 1]` per lane, as two vectors. Each lane's
+/// four edges load from one base pointer with one 64-bit load apiece, where [`gather`]
+/// took eight loads and index sums per lane.
 ///
 /// # Safety
-/// Every lane's `index + offset` and `index + offset + 1` must be in `0..values.len()`.
+/// Every lane's `index + e` and `index + e + 1`, for every `e`, must be inside `values`,
+/// and every `index` and `e` must be non-negative.
 #[inline]
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn gather_pairs(
+pub(super) unsafe fn gather_edges(
     values: &[f32],
     index: &[i32; 8],
-    offset: i32,
-) -> (__m256, __m256) {
+    offsets: [i32; 4],
+) -> [(__m256, __m256); 4] {
     debug_assert!(index.iter().all(|&i| {
-        let i = i + offset;
-        i >= 0 && (i as usize + 1) < values.len()
+        offsets
+            .iter()
+            .all(|&e| i >= 0 && e >= 0 && ((i + e) as usize + 1) < values.len())
     }));
-    // SAFETY: the caller guarantees both floats of every lane's pair are inside
-    // `values`; `_mm_loadl_epi64` reads 8 bytes unaligned.
-    let pair = |k: usize| unsafe {
-        let p = values.as_ptr().add((index[k] + offset) as usize);
-        _mm_castsi128_ps(_mm_loadl_epi64(p.cast()))
-    };
+    // Zero-extended (both are non-negative): no sign extension per address.
+    let offsets = offsets.map(|e| e as u32 as usize);
+    let mut pairs = [[_mm_setzero_ps(); 8]; 4];
+    for (k, &i) in index.iter().enumerate() {
+        // SAFETY: the caller guarantees both floats of every edge of every lane are
+        // inside `values`; `_mm_loadl_epi64` reads 8 bytes unaligned.
+        unsafe {
+            let p = values.as_ptr().add(i as u32 as usize);
+            for (e, &o) in offsets.iter().enumerate() {
+                pairs[e][k] = _mm_castsi128_ps(_mm_loadl_epi64(p.add(o).cast()));
+            }
+        }
+    }
     // Lanes (0, 1, 4, 5) in `a` and (2, 3, 6, 7) in `b`, pairs in 64-bit halves, so that
     // one in-lane shuffle of `a` and `b` puts the lanes back in order.
-    let join = |x: __m128, y: __m128| _mm_movelh_ps(x, y);
-    let a = _mm256_set_m128(join(pair(4), pair(5)), join(pair(0), pair(1)));
-    let b = _mm256_set_m128(join(pair(6), pair(7)), join(pair(2), pair(3)));
-    (
-        _mm256_shuffle_ps::<0b10_00_10_00>(a, b),
-        _mm256_shuffle_ps::<0b11_01_11_01>(a, b),
-    )
+    pairs.map(|q| {
+        let a = _mm256_set_m128(_mm_movelh_ps(q[4], q[5]), _mm_movelh_ps(q[0], q[1]));
+        let b = _mm256_set_m128(_mm_movelh_ps(q[6], q[7]), _mm_movelh_ps(q[2], q[3]));
+        (
+            _mm256_shuffle_ps::<0b10_00_10_00>(a, b),
+            _mm256_shuffle_ps::<0b11_01_11_01>(a, b),
+        )
+    })
 }
 
 /// Rows of eight consecutive floats, `values[index + c]` for `c` in `0..8`, one row per
@@ -250,7 +261,7 @@ mod tests {
     }
 
     #[test]
-    fn pair_and_row_gathers_equal_lane_by_lane_gathers() {
+    fn edge_and_row_gathers_equal_lane_by_lane_gathers() {
         if !std::is_x86_feature_detected!("avx2") {
             return;
         }
@@ -264,12 +275,14 @@ mod tests {
         for trial in 0..200 {
             let index: [i32; 8] = std::array::from_fn(|k| ((trial * 13 + k * 29) % 290) as i32);
             // SAFETY: every index + 9 < 300.
-            let (even, odd) = unsafe { gather_pairs(&values, &index, 1) };
+            let edges = unsafe { gather_edges(&values, &index, [1, 3, 0, 5]) };
             let rows = unsafe { gather_rows(&values, &index) };
             for k in 0..8 {
                 let i = index[k] as usize;
-                assert_eq!(lanes(even)[k], values[i + 1], "{index:?}");
-                assert_eq!(lanes(odd)[k], values[i + 2], "{index:?}");
+                for (&(even, odd), e) in edges.iter().zip([1, 3, 0, 5]) {
+                    assert_eq!(lanes(even)[k], values[i + e], "{index:?}");
+                    assert_eq!(lanes(odd)[k], values[i + e + 1], "{index:?}");
+                }
                 for (c, row) in rows.iter().enumerate() {
                     assert_eq!(lanes(*row)[k], values[i + c], "lane {k} element {c}");
                 }

@@ -13,7 +13,7 @@
 use std::arch::x86_64::*;
 
 use super::avx2::{At, BrickLanes, Segments, Shade, fetch, locate, shade};
-use super::lanes::{emitted, exp_neg, gather, gather_pairs, gather_rows, lerp, truncate};
+use super::lanes::{emitted, exp_neg, gather, gather_edges, gather_rows, lerp, truncate};
 use super::lanes::{lanes_i32, splat};
 use super::{BlockMarch, Trilinear, Volume, march_path, ray_origin};
 use crate::camera::Frame;
@@ -76,14 +76,15 @@ pub(super) fn cast_packet(
     let range = (0.0, f64::INFINITY);
     volume
         .partition
-        .traverse_packet(&rays, lanes, range, pruned, |block, spans| {
+        .traverse_packet(&rays, lanes, range, pruned, |block, mask, spans| {
             let blk = BlockMarch::new(volume, opts, block as usize);
-            if let Some(on) = march_lanes(volume, &blk, &rays, spans, &mut state, counters) {
+            if let Some(on) = march_lanes(volume, &blk, &rays, (mask, spans), &mut state, counters)
+            {
                 return on;
             }
             // The block is beyond the lanes' reach: one ray at a time.
             let mut on = 0;
-            for k in lanes_of(spans.mask) {
+            for k in lanes_of(mask) {
                 let (o, d) = rays.ray(k);
                 let mut ray = state.get(k);
                 let path = blk.path(o, d, (spans.t0[k], spans.t1[k]));
@@ -116,7 +117,7 @@ impl PathLanes {
     /// lane's samples are bit for bit the scalar path's), written lane-parallel for the
     /// compiler to vectorise; `None` if a lane has 2^24 samples or more.
     #[target_feature(enable = "avx2")]
-    fn new(blk: &BlockMarch, rays: &RayPacket, spans: &Spans) -> Option<PathLanes> {
+    fn new(blk: &BlockMarch, rays: &RayPacket, mask: LaneMask, spans: &Spans) -> Option<PathLanes> {
         let (h, (t0, t1)) = (blk.h, (&spans.t0, &spans.t1));
         // `ceil_count((t1 − t0) / h)` in floating point: exact below 2^24.
         let count: [f64; PACKET] = std::array::from_fn(|k| {
@@ -124,7 +125,7 @@ impl PathLanes {
             let whole = x.trunc();
             (whole + if whole < x { 1.0 } else { 0.0 }).max(1.0)
         });
-        if lanes_of(spans.mask).any(|k| count[k] >= (1 << 24) as f64) {
+        if lanes_of(mask).any(|k| count[k] >= (1 << 24) as f64) {
             return None;
         }
         let mut p = PathLanes {
@@ -142,7 +143,7 @@ impl PathLanes {
             t_first[k] = t0[k] + 0.5 * h;
             t_last[k] = 0.5 * (before_last + t1[k]);
             p.last_dt[k] = (t1[k] - before_last) as f32;
-            p.n[k] = if spans.mask & (1 << k) != 0 {
+            p.n[k] = if mask & (1 << k) != 0 {
                 count[k] as i32
             } else {
                 0
@@ -171,16 +172,18 @@ fn march_lanes(
     volume: &Volume,
     blk: &BlockMarch,
     rays: &RayPacket,
-    spans: &Spans,
+    (mask, spans): (LaneMask, &Spans),
     state: &mut LaneRays,
     counters: &mut (u64, u64),
 ) -> Option<LaneMask> {
-    if !std::is_x86_feature_detected!("avx2") || blk.values.len() >= (i32::MAX as usize) / 2 {
+    // The look-ups load x-neighbours as pairs: bricks need two samples across x.
+    let too_large = blk.values.len() >= (i32::MAX as usize) / 2;
+    if !std::is_x86_feature_detected!("avx2") || too_large || blk.dims[0] < 2 {
         return None;
     }
     let shading = Shade::new(volume.optics, blk.secondary(volume), blk.values.len())?;
     // SAFETY: AVX2 is present (checked above).
-    let p = unsafe { PathLanes::new(blk, rays, spans)? };
+    let p = unsafe { PathLanes::new(blk, rays, mask, spans)? };
     // The bound every lane index relies on (see `BrickLanes`).
     assert_eq!(blk.values.len(), blk.dims[0] * blk.dims[1] * blk.dims[2]);
     let brick = BrickLanes::new(&Trilinear::new(blk.values, blk.dims));
@@ -188,9 +191,9 @@ fn march_lanes(
     // values (and the same-length temperature array), see `BrickLanes`.
     Some(unsafe {
         if blk.nearest {
-            run::<true>(&p, blk, &brick, &shading, spans.mask, state, counters)
+            run::<true>(&p, blk, &brick, &shading, mask, state, counters)
         } else {
-            run::<false>(&p, blk, &brick, &shading, spans.mask, state, counters)
+            run::<false>(&p, blk, &brick, &shading, mask, state, counters)
         }
     })
 }
@@ -258,44 +261,120 @@ unsafe fn run<const NEAREST: bool>(
     let stop = splat(blk.stop_below);
     let mut alive = mask_lanes(mask);
     let (mut taken, mut skipped) = (0u64, 0u64);
-    let mut j = 0;
-    while j < most {
-        let jv = _mm256_set1_epi32(j);
-        let live = _mm256_and_ps(alive, _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, jv)));
-        let live_bits = _mm256_movemask_ps(live) as LaneMask;
-        if live_bits == 0 {
-            break;
-        }
-        let last = _mm256_castsi256_ps(_mm256_cmpeq_epi32(last_index, jv));
-        let f = splat(j as f32);
-        let c: [__m256; 3] = std::array::from_fn(|a| {
-            let regular = _mm256_add_ps(start[a], _mm256_mul_ps(f, step[a]));
-            _mm256_blendv_ps(regular, last_mid[a], last)
-        });
-        let at = locate::<NEAREST>(c, b);
-        if !blk.skip.invisible.is_empty() {
-            let jump = invisible_run::<NEAREST>(p, blk, &at.q, &c, live_bits, j);
-            if jump > 0 {
-                skipped += jump as u64 * live_bits.count_ones() as u64;
-                j += jump;
-                continue;
+    let skipping = !blk.skip.invisible.is_empty();
+    // The lanes with a sample `j` (and not yet opaque).
+    macro_rules! live_at {
+        ($j:expr) => {
+            _mm256_and_ps(
+                alive,
+                _mm256_castsi256_ps(_mm256_cmpgt_epi32(n, _mm256_set1_epi32($j))),
+            )
+        };
+    }
+    // Sample `j` of every lane: its position and length.
+    macro_rules! place {
+        ($j:expr) => {{
+            let last = _mm256_castsi256_ps(_mm256_cmpeq_epi32(last_index, _mm256_set1_epi32($j)));
+            let f = splat($j as f32);
+            let at = |a: usize| _mm256_add_ps(start[a], _mm256_mul_ps(f, step[a]));
+            let c = [
+                _mm256_blendv_ps(at(0), last_mid[0], last),
+                _mm256_blendv_ps(at(1), last_mid[1], last),
+                _mm256_blendv_ps(at(2), last_mid[2], last),
+            ];
+            (c, _mm256_blendv_ps(h, last_dt, last))
+        }};
+    }
+    // `RayState::apply` per live lane, then early termination per lane.
+    macro_rules! composite {
+        ($seg:expr, $live:expr) => {{
+            let (seg, live) = ($seg, $live);
+            for ch in 0..3 {
+                let lit = _mm256_add_ps(l[ch], _mm256_mul_ps(t[ch], seg.radiance[ch]));
+                l[ch] = _mm256_blendv_ps(l[ch], lit, live);
+                let dimmed = _mm256_mul_ps(t[ch], seg.transmittance[ch]);
+                t[ch] = _mm256_blendv_ps(t[ch], dimmed, live);
             }
+            taken += _mm256_movemask_ps(live).count_ones() as u64;
+            // `RayState::max_transmittance`: `maxps` picks as its comparisons do.
+            let brightest = _mm256_max_ps(_mm256_max_ps(t[0], t[1]), t[2]);
+            let opaque = _mm256_and_ps(live, _mm256_cmp_ps::<_CMP_LT_OQ>(brightest, stop));
+            alive = _mm256_andnot_ps(opaque, alive);
+        }};
+    }
+    // The march with one way of shading, `$shade` of located samples `$at` over `$dt`.
+    // Two steps at a time where it can: their look-ups and shading are independent (only
+    // compositing is in order), so the CPU overlaps one step's long chain of latencies
+    // with the other's.
+    macro_rules! march {
+        ($at:ident, $dt:ident => $shade:expr) => {{
+            let mut j = 0;
+            while j < most {
+                let live = live_at!(j);
+                let live_bits = _mm256_movemask_ps(live) as LaneMask;
+                if live_bits == 0 {
+                    break;
+                }
+                let (c, dt0) = place!(j);
+                let at0 = locate::<NEAREST>(c, b);
+                if skipping {
+                    let jump = invisible_run::<NEAREST>(p, blk, &at0.q, &c, live_bits, j);
+                    if jump > 0 {
+                        skipped += jump as u64 * live_bits.count_ones() as u64;
+                        j += jump;
+                        continue;
+                    }
+                }
+                if j + 1 < most && !skipping {
+                    let (c1, dt1) = place!(j + 1);
+                    let at1 = locate::<NEAREST>(c1, b);
+                    let seg0 = {
+                        let ($at, $dt) = (&at0, dt0);
+                        $shade
+                    };
+                    let seg1 = {
+                        let ($at, $dt) = (&at1, dt1);
+                        $shade
+                    };
+                    composite!(&seg0, live);
+                    composite!(&seg1, live_at!(j + 1));
+                    j += 2;
+                } else {
+                    let ($at, $dt) = (&at0, dt0);
+                    composite!(&$shade, live);
+                    j += 1;
+                }
+            }
+        }};
+    }
+    // One loop per way of shading, each with a constant `Shade`, so that the shading
+    // of a step has no branches and the two steps' instructions interleave.
+    // `shade!`'s look-ups rely on this function's own safety contract, and on `b`
+    // having more than one sample across x (checked by `march_lanes`).
+    match s {
+        Shade::Emit => march!(at, dt => shade!(NEAREST, true, &Shade::Emit, b, at, dt)),
+        &Shade::Grey {
+            entries,
+            lo,
+            inv_span,
+        } => {
+            let grey = Shade::Grey {
+                entries,
+                lo,
+                inv_span,
+            };
+            march!(at, dt => shade!(NEAREST, true, &grey, b, at, dt))
         }
-        let dt = _mm256_blendv_ps(h, last_dt, last);
-        // `shade!`'s look-ups rely on this function's own safety contract.
-        let seg = shade!(NEAREST, s, b, &at, dt);
-        for ch in 0..3 {
-            let lit = _mm256_add_ps(l[ch], _mm256_mul_ps(t[ch], seg.radiance[ch]));
-            l[ch] = _mm256_blendv_ps(l[ch], lit, live);
-            let dimmed = _mm256_mul_ps(t[ch], seg.transmittance[ch]);
-            t[ch] = _mm256_blendv_ps(t[ch], dimmed, live);
+        &Shade::Physical {
+            optics,
+            temperature,
+        } => {
+            let physical = Shade::Physical {
+                optics,
+                temperature,
+            };
+            march!(at, dt => shade!(NEAREST, true, &physical, b, at, dt))
         }
-        taken += live_bits.count_ones() as u64;
-        // `RayState::max_transmittance`: `maxps` picks as its comparisons do.
-        let brightest = _mm256_max_ps(_mm256_max_ps(t[0], t[1]), t[2]);
-        let opaque = _mm256_and_ps(live, _mm256_cmp_ps::<_CMP_LT_OQ>(brightest, stop));
-        alive = _mm256_andnot_ps(opaque, alive);
-        j += 1;
     }
     for ch in 0..3 {
         store(l[ch], &mut state.radiance[ch]);
