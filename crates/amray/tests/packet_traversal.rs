@@ -3,7 +3,7 @@
 //! lanes stopping part way, for camera-like packets (one eye, parallel rays) and for
 //! packets of unrelated rays, where lanes disagree on the order of children.
 
-use amray::partition::{PACKET, Partition, RayPacket, lanes_of};
+use amray::partition::{PACKET, PacketStack, Partition, RayPacket, lanes_of};
 use amray::testing::{SplitMix, analytic_hierarchy, random_desc};
 use amray::{Centering, Hierarchy};
 
@@ -60,6 +60,7 @@ fn stops(k: usize, n: usize, seed: u64) -> bool {
 #[test]
 fn packets_visit_what_single_rays_visit() {
     let (mut visits, mut shared) = (0usize, 0usize);
+    let mut stack = PacketStack::default();
     for seed in 0..24u64 {
         let h = hierarchy(seed);
         let part = Partition::build(&h);
@@ -83,19 +84,26 @@ fn packets_visit_what_single_rays_visit() {
                 });
             }
             let mut got: Vec<Vec<(u32, u64, u64)>> = vec![Vec::new(); PACKET];
-            part.traverse_packet(&rays, lanes, t_range, &pruned, |b, mask, spans| {
-                assert_eq!(mask & !lanes, 0, "only lanes asked for");
-                // One visit serving several lanes: the point of packets.
-                shared += usize::from(mask.count_ones() > 1);
-                let mut go_on = 0;
-                for k in lanes_of(mask) {
-                    got[k].push((b, spans.t0[k].to_bits(), spans.t1[k].to_bits()));
-                    if !stops(k, got[k].len(), seed) {
-                        go_on |= 1 << k;
+            part.traverse_packet(
+                &rays,
+                lanes,
+                t_range,
+                &pruned,
+                &mut stack,
+                |b, mask, spans| {
+                    assert_eq!(mask & !lanes, 0, "only lanes asked for");
+                    // One visit serving several lanes: the point of packets.
+                    shared += usize::from(mask.count_ones() > 1);
+                    let mut go_on = 0;
+                    for k in lanes_of(mask) {
+                        got[k].push((b, spans.t0[k].to_bits(), spans.t1[k].to_bits()));
+                        if !stops(k, got[k].len(), seed) {
+                            go_on |= 1 << k;
+                        }
                     }
-                }
-                go_on
-            });
+                    go_on
+                },
+            );
             for k in 0..PACKET {
                 assert_eq!(got[k], expected[k], "seed {seed} trial {trial} lane {k}");
                 visits += got[k].len();

@@ -10,7 +10,7 @@ mod traverse;
 mod traverse_packet;
 
 pub use traverse::clip_ray_to_box;
-pub use traverse_packet::{LaneMask, PACKET, RayPacket, Spans, lanes_of};
+pub use traverse_packet::{LaneMask, PACKET, PacketStack, RayPacket, Spans, lanes_of};
 
 pub use block::Block;
 pub use traverse::Viewpoint;

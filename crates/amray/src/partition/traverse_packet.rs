@@ -63,6 +63,16 @@ pub struct Spans {
     pub t1: [f64; PACKET],
 }
 
+/// The far children a packet traversal still has to visit; kept by the caller so that
+/// consecutive packets reuse its memory.
+#[derive(Debug, Default)]
+pub struct PacketStack {
+    /// Nodes with their lanes.
+    pending: Vec<(u32, LaneMask)>,
+    /// Their lanes' intervals.
+    spans: Vec<Spans>,
+}
+
 /// The lanes of `mask`, lowest first.
 pub fn lanes_of(mask: LaneMask) -> impl Iterator<Item = usize> {
     (0..PACKET).filter(move |k| mask & (1 << k) != 0)
@@ -84,6 +94,7 @@ impl Partition {
         lanes: LaneMask,
         (t_min, t_max): (f64, f64),
         pruned: &[bool],
+        stack: &mut PacketStack,
         mut visit: impl FnMut(u32, LaneMask, &Spans) -> LaneMask,
     ) {
         let mut span = Spans {
@@ -102,9 +113,12 @@ impl Partition {
             }
         }
         let mut alive = mask;
-        // The far children still to visit: nodes with their lanes, and their intervals.
-        let mut pending: Vec<(u32, LaneMask)> = Vec::with_capacity(self.depth);
-        let mut pending_spans: Vec<Spans> = Vec::with_capacity(self.depth);
+        let PacketStack {
+            pending,
+            spans: pending_spans,
+        } = stack;
+        pending.clear();
+        pending_spans.clear();
         let mut node = self.root;
         let (mut lo, mut hi) = (span, span);
         let splitter = Splitter::new();

@@ -198,13 +198,21 @@ fn render_tile(
         let (pw, ph) = ray_packets::PACKET_SIZE;
         out.resize((tw * th) as usize, RayState::default());
         let mut pixels = Vec::with_capacity((pw * ph) as usize);
+        let mut stack = crate::partition::PacketStack::default();
         for py in (y0..y1).step_by(ph as usize) {
             for px in (x0..x1).step_by(pw as usize) {
                 pixels.clear();
                 for y in py..(py + ph).min(y1) {
                     pixels.extend((px..(px + pw).min(x1)).map(|x| (x, y)));
                 }
-                let states = ray_packets::cast_packet(volume, frame, opts, &pixels, &mut counters);
+                let states = ray_packets::cast_packet(
+                    volume,
+                    frame,
+                    opts,
+                    &pixels,
+                    &mut stack,
+                    &mut counters,
+                );
                 for (&(x, y), s) in pixels.iter().zip(states) {
                     out[((y - y0) * tw + (x - x0)) as usize] = s;
                 }

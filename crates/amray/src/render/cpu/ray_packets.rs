@@ -18,7 +18,7 @@ use super::lanes::{lanes_i32, splat};
 use super::{BlockMarch, Trilinear, Volume, march_path, ray_origin};
 use crate::camera::Frame;
 use crate::integrator::RayState;
-use crate::partition::{LaneMask, PACKET, RayPacket, Spans, lanes_of};
+use crate::partition::{LaneMask, PACKET, PacketStack, RayPacket, Spans, lanes_of};
 use crate::render::RenderOptions;
 
 /// Pixels per packet across and down.
@@ -55,12 +55,14 @@ impl LaneRays {
 }
 
 /// Integrate the camera rays through the centres of `pixels` (at most eight) as one
-/// packet; `counters` gathers (samples, skipped sample positions).
+/// packet (`stack`: scratch memory for the traversal); `counters` gathers (samples,
+/// skipped sample positions).
 pub(super) fn cast_packet(
     volume: &Volume,
     frame: &Frame,
     opts: &RenderOptions,
     pixels: &[(u32, u32)],
+    stack: &mut PacketStack,
     counters: &mut (u64, u64),
 ) -> [RayState; PACKET] {
     debug_assert!(pixels.len() <= PACKET);
@@ -76,7 +78,7 @@ pub(super) fn cast_packet(
     let range = (0.0, f64::INFINITY);
     volume
         .partition
-        .traverse_packet(&rays, lanes, range, pruned, |block, mask, spans| {
+        .traverse_packet(&rays, lanes, range, pruned, stack, |block, mask, spans| {
             let blk = BlockMarch::new(volume, opts, block as usize);
             if let Some(on) = march_lanes(volume, &blk, &rays, (mask, spans), &mut state, counters)
             {
