@@ -118,12 +118,12 @@ impl<'a> Volume<'a> {
     }
 }
 
-/// The sample loop [`Kernel::Packets`](super::Kernel::Packets) runs on this CPU:
-/// `"avx2"` (eight samples at a time) or `"scalar"`.
+/// What the default loop ([`Kernel::Rays`](super::Kernel::Rays)) runs on this CPU:
+/// `"avx2 ray packets"` (eight rays at a time) or `"scalar"`.
 pub fn packet_kernel_name() -> &'static str {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
-        return "avx2";
+        return "avx2 ray packets";
     }
     "scalar"
 }
