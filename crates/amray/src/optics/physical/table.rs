@@ -18,6 +18,8 @@ pub struct ColourTable {
     /// Index of the last entry, as a float (the clamp bound of a position).
     last: f32,
     entries: Vec<[f32; 3]>,
+    /// `entries` flattened, then two zeros: any entry and the next are eight floats.
+    rows: Vec<f32>,
 }
 
 impl ColourTable {
@@ -53,13 +55,14 @@ impl ColourTable {
         }
         let (lo, hi) = (t_lo.log10(), t_hi.log10());
         let step = (hi - lo) / (size - 1) as f64;
-        let entries = (0..size)
+        let entries: Vec<[f32; 3]> = (0..size)
             .into_par_iter()
             .map(|i| {
                 let t = 10f64.powf(lo + i as f64 * step);
                 normalised_fluxes(filters, t).map(|v| v as f32)
             })
             .collect();
+        let rows = entries.as_flattened().iter().copied().chain([0.0; 2]).collect();
         Ok(ColourTable {
             filters,
             log10_range: [lo, hi],
@@ -67,6 +70,7 @@ impl ColourTable {
             inv_step: (1.0 / step) as f32,
             last: (size - 1) as f32,
             entries,
+            rows,
         })
     }
 
@@ -83,6 +87,13 @@ impl ColourTable {
     /// The entries, `F̂` at evenly spaced `log10 T`.
     pub fn entries(&self) -> &[[f32; 3]] {
         &self.entries
+    }
+
+    /// The entries flattened (R, G, B, R, G, B, ...) and padded with two floats, so that
+    /// entry `i` and entry `i + 1` are the eight floats from `3i` on, for every `i` up to
+    /// the last but one (for renderers that load both at once).
+    pub fn rows(&self) -> &[f32] {
+        &self.rows
     }
 
     /// How [`lookup`](Self::lookup) maps `log10 T` to a position in the entries:

@@ -271,13 +271,15 @@ macro_rules! shade {
                 let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
                 let table = optics.colours();
                 let (lo, inv_step, last) = table.mapping();
-                let entries = table.entries().as_flattened();
+                let n = table.entries().len() as i32;
                 let x = _mm256_mul_ps(_mm256_sub_ps(log_t, splat(lo)), splat(inv_step));
                 let x = _mm256_min_ps(_mm256_max_ps(x, _mm256_setzero_ps()), splat(last));
-                let n = (entries.len() / 3) as i32;
                 let i = _mm256_min_epi32(truncate(x), _mm256_set1_epi32(n - 2));
                 let f = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
                 let i3 = &lanes_i32(_mm256_mullo_epi32(i, _mm256_set1_epi32(3)));
+                // Entries `i` and `i + 1` (and two more floats) are one row of eight.
+                // SAFETY: `i ≤ n − 2`, so `3i + 8 ≤ 3n + 2`, the padded rows' length.
+                let rows = unsafe { gather_rows(table.rows(), i3) };
                 let e = _mm256_mul_ps(rho, splat(optics.emission_per_density()));
                 let k = optics.extinction_per_density();
                 let mut out = Segments {
@@ -286,14 +288,7 @@ macro_rules! shade {
                     grey: false,
                 };
                 for (c, &kc) in k.iter().enumerate() {
-                    // SAFETY: `i ≤ entries − 2`, so `3i + 5` is inside the flattened table.
-                    let colour = unsafe {
-                        lerp(
-                            gather(entries, i3, c as i32),
-                            gather(entries, i3, 3 + c as i32),
-                            f,
-                        )
-                    };
+                    let colour = lerp(rows[c], rows[c + 3], f);
                     let kc = _mm256_mul_ps(splat(kc), rho);
                     let tau = _mm256_mul_ps(kc, dt);
                     let tr = exp_neg(tau);
