@@ -6,11 +6,8 @@ use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
-use amray::camera::Camera;
-use amray::optics::physical::PhysicalTf;
-use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::partition::Partition;
-use amray::render::{CpuRenderer, Kernel, RenderOptions};
+use amray::render::{CpuRenderer, Kernel, RenderOptions, bench_view};
 use amray::synth::{Preset, SynthOptions};
 
 use super::gpu::GpuBricks;
@@ -87,31 +84,6 @@ struct PresetResult {
     samples_fps: f64,
     /// The CPU sample loop `fps` was measured with.
     kernel: &'static str,
-}
-
-/// The physical model for the speed comparison: the default filters and table, with
-/// absorption strong enough that dense gas is opaque, as in the demo.
-pub fn bench_physical_tf() -> TransferFunction {
-    TransferFunction::Physical(PhysicalTf {
-        emission_scale: 1.0,
-        absorption_scale: 2.0e4,
-        ..PhysicalTf::default()
-    })
-}
-
-/// The benchmark's transfer function: log density through inferno, with a partial
-/// opacity everywhere (thin gas faint, dense gas opaque), so that every ray samples the
-/// whole domain unless it is absorbed: this measures the sampling loop, not skipping.
-pub fn bench_tf() -> TransferFunction {
-    TransferFunction::Colormap(ColormapTf {
-        colormap: "inferno".into(),
-        scale: Scale::Log,
-        range: None,
-        opacity: Opacity::Linear {
-            points: vec![[0.0, 0.02], [0.5, 0.1], [1.0, 1.0]],
-        },
-        opacity_scale: 4.0,
-    })
 }
 
 /// Run `amray bench`.
@@ -205,8 +177,8 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
         kd = kd.min(t.elapsed().as_secs_f64());
     }
     let renderer = CpuRenderer::new(&h, "density")?;
-    let optics = renderer.optics(&bench_tf())?;
-    let camera = Camera::overview(h.geometry(), 40.0);
+    let optics = renderer.optics(&bench_view::colormap_tf())?;
+    let camera = bench_view::camera(h.geometry());
     // One frame: (seconds, samples).
     let frame = |optics: &amray::optics::Optics, opts: &RenderOptions| -> Result<(f64, u64)> {
         let (_, stats) = renderer.render(&camera, args.width, args.height, optics, opts)?;
@@ -225,7 +197,7 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
             Ok((seconds, samples))
         };
     let (seconds, samples) = time_frames(&optics, opts, args.frames)?;
-    let physical = renderer.optics(&bench_physical_tf())?;
+    let physical = renderer.optics(&bench_view::physical_tf())?;
     let (p_seconds, p_samples) = time_frames(&physical, opts, args.frames)?;
     // The cost per sample is compared without early termination, so that both transfer
     // functions take exactly the same samples (the same blocks, runs and remainders).

@@ -240,8 +240,8 @@ pub fn bench(
             }
             adapter = Some(r);
         }
-        let optics = gpu.optics(&super::bench::bench_tf())?;
-        let camera = Camera::overview(h.geometry(), 40.0);
+        let optics = gpu.optics(&amray::render::bench_view::colormap_tf())?;
+        let camera = amray::render::bench_view::camera(h.geometry());
         // Warm-up: a tiny frame uploads every brick the transfer function can show (which
         // bricks does not depend on the camera or size), builds the CPU side's bricks in
         // its value space and compiles the pipeline, without costing a full frame (a

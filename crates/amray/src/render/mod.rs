@@ -1,6 +1,7 @@
 //! Renderers (DESIGN §7). The CPU renderer is the reference every other backend is
 //! measured against; [`CpuRenderer`] keeps its per-dataset state across frames.
 
+pub mod bench_view;
 pub mod cpu;
 mod options;
 mod renderer;

@@ -62,7 +62,12 @@ impl ColourTable {
                 normalised_fluxes(filters, t).map(|v| v as f32)
             })
             .collect();
-        let rows = entries.as_flattened().iter().copied().chain([0.0; 2]).collect();
+        let rows = entries
+            .as_flattened()
+            .iter()
+            .copied()
+            .chain([0.0; 2])
+            .collect();
         Ok(ColourTable {
             filters,
             log10_range: [lo, hi],
