@@ -1,11 +1,11 @@
 //! The CPU renderer's loops (packets of eight rays, packets of eight samples of one ray,
 //! and one sample at a time) give bit-identical images: every transfer function,
-//! reconstruction, centering, camera, with and without empty-space skipping and early
-//! termination.
+//! reconstruction, centering, camera (the eye outside or inside the domain), with and
+//! without empty-space skipping and early termination.
 
 use std::sync::Arc;
 
-use amray::camera::{Axis, Camera};
+use amray::camera::{Axis, Camera, Lens};
 use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, Kernel, RenderOptions};
@@ -60,7 +60,19 @@ fn packet_and_scalar_loops_give_identical_images() {
         let h = hierarchy(seed, centering);
         let r = CpuRenderer::new(&h, "density").unwrap();
         let g = h.geometry();
-        let cameras = [Camera::overview(g, 40.0), Camera::axis_view(Axis::Y, g)];
+        // Perspective from outside, orthographic along an axis (rays parallel to two
+        // axes' planes), and perspective from inside the domain (rays start in a block).
+        let inside = Camera {
+            position: [0, 1, 2].map(|a| g.prob_lo[a] + 0.3 * (g.prob_hi[a] - g.prob_lo[a])),
+            look_at: g.prob_hi,
+            up: [0.0, 0.0, 1.0],
+            lens: Lens::Perspective { fov_y: 70.0 },
+        };
+        let cameras = [
+            Camera::overview(g, 40.0),
+            Camera::axis_view(Axis::Y, g),
+            inside,
+        ];
         for tf in transfer_functions() {
             let optics = r.optics(&tf).unwrap();
             for cam in &cameras {
@@ -103,7 +115,7 @@ fn packet_and_scalar_loops_give_identical_images() {
             }
         }
     }
-    assert_eq!(compared, 3 * 3 * 2 * 2 * 3 * 2);
+    assert_eq!(compared, 3 * 3 * 3 * 2 * 3 * 2);
 }
 
 fn is_avx2() -> bool {
