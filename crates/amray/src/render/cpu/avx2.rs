@@ -14,7 +14,7 @@ use super::lanes::{
     emitted, exp_neg, gather, gather_edges, gather_rows, lanes, lanes_i32, lerp, limit,
     linear_index, splat, truncate,
 };
-use super::{Path, Skip, Trilinear};
+use super::{BlockMarch, Path, Trilinear, Volume};
 use crate::integrator::RayState;
 use crate::optics::Optics;
 use crate::optics::physical::PhysicalOptics;
@@ -22,41 +22,52 @@ use crate::optics::physical::PhysicalOptics;
 /// Samples per packet.
 const WIDTH: usize = 8;
 
-/// What the packet march needs of one block visit, prepared by `march`.
-pub(super) struct Prepared<'a> {
-    pub path: &'a Path,
-    pub skip: &'a Skip<'a>,
-    pub values: &'a [f32],
-    /// The physical model's `log10 T` bricks, laid out as `values`.
-    pub secondary: Option<&'a [f32]>,
-    pub dims: [usize; 3],
-    pub nearest: bool,
-    pub stop_below: f32,
+/// A block visit in lane form: its brick's shape and its shading, the same for every
+/// ray crossing it (both packet loops start from this).
+pub(super) struct LaneBlock<'v> {
+    pub brick: BrickLanes<'v>,
+    pub shade: Shade<'v>,
 }
 
-/// March one block with AVX2 packets, or `None` when this visit needs the scalar march
-/// (no AVX2, a brick or a path too large for 32-bit lane arithmetic, or physical optics
-/// without temperature bricks).
+impl<'v> LaneBlock<'v> {
+    /// The lane form of `blk`, or `None` when the block needs the scalar march (no AVX2,
+    /// a brick too large for 32-bit lane indices, or physical optics without temperature
+    /// bricks).
+    pub(super) fn prepare(volume: &'v Volume, blk: &BlockMarch<'v>) -> Option<LaneBlock<'v>> {
+        // Lane indices are i32.
+        if !std::is_x86_feature_detected!("avx2") || blk.values.len() >= (i32::MAX as usize) / 2 {
+            return None;
+        }
+        let shade = Shade::new(volume.optics, blk.secondary(volume), blk.values.len())?;
+        // The bound every lane index relies on (see `BrickLanes`).
+        assert_eq!(blk.values.len(), blk.dims[0] * blk.dims[1] * blk.dims[2]);
+        let brick = BrickLanes::new(&Trilinear::new(blk.values, blk.dims));
+        Some(LaneBlock { brick, shade })
+    }
+}
+
+/// March one ray's `path` through `blk` with AVX2 packets, or `None` when this visit
+/// needs the scalar march (see [`LaneBlock::prepare`], or a path too long for sample
+/// numbers exact in f32).
 #[inline]
-pub(super) fn march(optics: &Optics, v: &Prepared, ray: &mut RayState) -> Option<(u64, u64)> {
-    if !std::is_x86_feature_detected!("avx2") {
+pub(super) fn march(
+    volume: &Volume,
+    blk: &BlockMarch,
+    path: &Path,
+    ray: &mut RayState,
+) -> Option<(u64, u64)> {
+    if path.n >= 1 << 24 {
         return None;
     }
-    // Lane indices and sample counters are i32, sample numbers exact in f32.
-    if v.values.len() >= (i32::MAX as usize) / 2 || v.path.n >= 1 << 24 {
-        return None;
-    }
-    let shade = Shade::new(optics, v.secondary, v.values.len())?;
-    // The bound every lane index relies on (see `BrickLanes`).
-    assert_eq!(v.values.len(), v.dims[0] * v.dims[1] * v.dims[2]);
-    let brick = BrickLanes::new(&Trilinear::new(v.values, v.dims));
-    // SAFETY: AVX2 is present (checked above); `brick` indices stay inside `values`
-    // (and the same-length temperature array) by construction, see `BrickLanes`.
+    let LaneBlock { brick, shade } = LaneBlock::prepare(volume, blk)?;
+    // SAFETY: AVX2 is present (checked by `prepare`); `brick` indices stay inside the
+    // brick's values (and the same-length temperature array) by construction, see
+    // `BrickLanes`.
     Some(unsafe {
-        if v.nearest {
-            run::<true>(v, &brick, &shade, ray)
+        if blk.nearest {
+            run::<true>(blk, path, &brick, &shade, ray)
         } else {
-            run::<false>(v, &brick, &shade, ray)
+            run::<false>(blk, path, &brick, &shade, ray)
         }
     })
 }
@@ -392,15 +403,16 @@ fn first_corner(q: &[__m256i; 3]) -> [usize; 3] {
 /// last packet.
 ///
 /// # Safety
-/// `b` must describe `v.values`, and a physical `s`'s temperature must have its length.
+/// `b` must describe `blk.values`, and a physical `s`'s temperature must have its length.
 #[target_feature(enable = "avx2")]
 unsafe fn run<const NEAREST: bool>(
-    v: &Prepared,
+    blk: &BlockMarch,
+    p: &Path,
     b: &BrickLanes,
     s: &Shade,
     ray: &mut RayState,
 ) -> (u64, u64) {
-    let (p, skip) = (v.path, v.skip);
+    let skip = &blk.skip;
     let bias = if NEAREST { 0.5 } else { 0.0 };
     let (mut taken, mut skipped) = (0, 0);
     let full = p.n - 1;
@@ -428,7 +440,7 @@ unsafe fn run<const NEAREST: bool>(
         let segments = shade!(NEAREST, b.offsets[1] == 1, s, b, &at, dt);
         // A test after the last sample too, unlike `Path::run`: the ray is opaque either
         // way and the block ends there, so the image is the same.
-        if composite(ray, &segments, m, v.stop_below, &mut taken) {
+        if composite(ray, &segments, m, blk.stop_below, &mut taken) {
             break;
         }
         i += m as u64;

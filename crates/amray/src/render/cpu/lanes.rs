@@ -176,6 +176,14 @@ pub(super) fn lanes(v: __m256) -> [f32; 8] {
     out
 }
 
+/// Eight floats as a vector (the inverse of [`lanes`]).
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) fn load(v: &[f32; 8]) -> __m256 {
+    // SAFETY: `v` holds exactly eight f32; the load is unaligned.
+    unsafe { _mm256_loadu_ps(v.as_ptr()) }
+}
+
 /// The eight integer lanes as an array.
 #[inline]
 #[target_feature(enable = "avx2")]
@@ -246,13 +254,13 @@ mod tests {
     #[target_feature(enable = "avx2")]
     fn check_exp() {
         let special = [0.0, 1e-9, 0.01, 86.99, 87.0, 90.0, f32::INFINITY, f32::NAN];
-        let got = lanes(exp_neg(_mm256_loadu_ps_array(&special)));
+        let got = lanes(exp_neg(load(&special)));
         for (x, g) in special.iter().zip(got) {
             assert_eq!(g.to_bits(), crate::fast_exp::exp_neg(*x).to_bits(), "{x}");
         }
         for i in 0..200_000 {
             let x: [f32; 8] = std::array::from_fn(|l| (i * 8 + l) as f32 * 5.1e-5);
-            let got = lanes(exp_neg(_mm256_loadu_ps_array(&x)));
+            let got = lanes(exp_neg(load(&x)));
             for l in 0..8 {
                 let want = crate::fast_exp::exp_neg(x[l]);
                 assert_eq!(got[l].to_bits(), want.to_bits(), "{}", x[l]);
@@ -288,11 +296,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[target_feature(enable = "avx2")]
-    fn _mm256_loadu_ps_array(v: &[f32; 8]) -> __m256 {
-        // SAFETY: `v` holds exactly eight f32; the load is unaligned.
-        unsafe { _mm256_loadu_ps(v.as_ptr()) }
     }
 }

@@ -3,9 +3,11 @@
 //! block-level empty-space skipping. Output is deterministic: every pixel is computed
 //! independently of how tiles are scheduled.
 //!
-//! Two sample loops march a block: `Path::run` (one sample at a time, the reference) and,
-//! on x86-64 CPUs with AVX2, `avx2` (eight samples per packet), chosen per block visit
-//! by [`RenderOptions::kernel`]. They give bit-identical images (tests/render_kernels.rs).
+//! Three loops, chosen by [`RenderOptions::kernel`], give bit-identical images
+//! (tests/render_kernels.rs): `Path::run` (one ray, one sample at a time: the
+//! reference) and, on x86-64 CPUs with AVX2, `avx2` (one ray, eight samples per packet)
+//! and `ray_packets` (eight rays traversed and marched together, one per lane; the
+//! default).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -376,25 +378,16 @@ fn march_path(
     path: &Path,
     ray: &mut RayState,
 ) -> (u64, u64) {
-    let (values, dims, nearest, stop_below) = (blk.values, blk.dims, blk.nearest, blk.stop_below);
-    let skip = &blk.skip;
     #[cfg(target_arch = "x86_64")]
-    if opts.kernel != super::Kernel::Scalar {
-        let prepared = avx2::Prepared {
-            path,
-            skip,
-            values,
-            secondary: blk.secondary(volume),
-            dims,
-            nearest,
-            stop_below,
-        };
-        if let Some(counts) = avx2::march(volume.optics, &prepared, ray) {
-            return counts;
-        }
+    if opts.kernel != super::Kernel::Scalar
+        && let Some(counts) = avx2::march(volume, blk, path, ray)
+    {
+        return counts;
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = opts;
+    let (values, dims, nearest, stop_below) = (blk.values, blk.dims, blk.nearest, blk.stop_below);
+    let skip = &blk.skip;
     // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
     // either and the grey colormap case needs one exponential per sample.
     match (volume.optics, nearest) {

@@ -12,10 +12,10 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{At, BrickLanes, Segments, Shade, fetch, locate, shade};
+use super::avx2::{At, BrickLanes, LaneBlock, Segments, Shade, fetch, locate, shade};
 use super::lanes::{emitted, exp_neg, gather, gather_edges, gather_rows, lerp, truncate};
-use super::lanes::{lanes_i32, splat};
-use super::{BlockMarch, Trilinear, Volume, march_path, ray_origin};
+use super::lanes::{lanes, lanes_i32, load, splat};
+use super::{BlockMarch, Volume, march_path, ray_origin};
 use crate::camera::Frame;
 use crate::integrator::RayState;
 use crate::partition::{LaneMask, PACKET, PacketStack, RayPacket, Spans, lanes_of};
@@ -179,39 +179,21 @@ fn march_lanes(
     counters: &mut (u64, u64),
 ) -> Option<LaneMask> {
     // The look-ups load x-neighbours as pairs: bricks need two samples across x.
-    let too_large = blk.values.len() >= (i32::MAX as usize) / 2;
-    if !std::is_x86_feature_detected!("avx2") || too_large || blk.dims[0] < 2 {
+    if blk.dims[0] < 2 {
         return None;
     }
-    let shading = Shade::new(volume.optics, blk.secondary(volume), blk.values.len())?;
-    // SAFETY: AVX2 is present (checked above).
+    let LaneBlock { brick, shade } = LaneBlock::prepare(volume, blk)?;
+    // SAFETY: AVX2 is present (checked by `prepare`).
     let p = unsafe { PathLanes::new(blk, rays, mask, spans)? };
-    // The bound every lane index relies on (see `BrickLanes`).
-    assert_eq!(blk.values.len(), blk.dims[0] * blk.dims[1] * blk.dims[2]);
-    let brick = BrickLanes::new(&Trilinear::new(blk.values, blk.dims));
-    // SAFETY: AVX2 is present (checked above); `brick` indices stay inside the brick's
-    // values (and the same-length temperature array), see `BrickLanes`.
+    // SAFETY: as above; `brick` indices stay inside the brick's values (and the
+    // same-length temperature array), see `BrickLanes`.
     Some(unsafe {
         if blk.nearest {
-            run::<true>(&p, blk, &brick, &shading, mask, state, counters)
+            run::<true>(&p, blk, &brick, &shade, mask, state, counters)
         } else {
-            run::<false>(&p, blk, &brick, &shading, mask, state, counters)
+            run::<false>(&p, blk, &brick, &shade, mask, state, counters)
         }
     })
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn load(v: &[f32; PACKET]) -> __m256 {
-    // SAFETY: `v` holds exactly eight f32; the load is unaligned.
-    unsafe { _mm256_loadu_ps(v.as_ptr()) }
-}
-
-#[inline]
-#[target_feature(enable = "avx2")]
-fn store(v: __m256, out: &mut [f32; PACKET]) {
-    // SAFETY: `out` holds exactly eight f32; the store is unaligned.
-    unsafe { _mm256_storeu_ps(out.as_mut_ptr(), v) }
 }
 
 /// All lanes set in `mask`, as a lane mask vector.
@@ -379,8 +361,8 @@ unsafe fn run<const NEAREST: bool>(
         }
     }
     for ch in 0..3 {
-        store(l[ch], &mut state.radiance[ch]);
-        store(t[ch], &mut state.transmittance[ch]);
+        state.radiance[ch] = lanes(l[ch]);
+        state.transmittance[ch] = lanes(t[ch]);
     }
     counters.0 += taken;
     counters.1 += skipped;
@@ -402,6 +384,7 @@ fn invisible_run<const NEAREST: bool>(
     j: i32,
 ) -> i32 {
     let q = [lanes_i32(q[0]), lanes_i32(q[1]), lanes_i32(q[2])];
+    let c = [lanes(c[0]), lanes(c[1]), lanes(c[2])];
     let bias = if NEAREST { 0.5 } else { 0.0 };
     let mut jump = i32::MAX;
     for k in lanes_of(live) {
@@ -411,12 +394,7 @@ fn invisible_run<const NEAREST: bool>(
         };
         let full = p.n[k] - 1;
         let run = if j < full {
-            let mut ck = [0.0f32; 3];
-            for (a, v) in ck.iter_mut().enumerate() {
-                let mut lane = [0.0f32; PACKET];
-                store(c[a], &mut lane);
-                *v = lane[k];
-            }
+            let ck = [c[0][k], c[1][k], c[2][k]];
             let step = [p.step[0][k], p.step[1][k], p.step[2][k]];
             let more = blk.skip.run_length(ck, m, bias, step);
             (1 + more.min(i32::MAX as u64 - 1) as i32).min(full - j)
