@@ -291,7 +291,8 @@ fn fetch_raw(second: bool, at: At) -> f32 {
     return y0 + f.z * (y1 - y0);
 }
 
-// `fast_exp::exp_neg`: e^{-x} for x >= 0 (Cody–Waite reduction, degree-6 series).
+// `fast_exp::exp_neg`: e^{-x} for x >= 0 (Cody–Waite reduction, degree-6 series in Estrin's
+// scheme, grouped as there).
 fn exp_neg(x_in: f32) -> f32 {
     let LN2_HI = 0.69314575;
     let LN2_LO = 1.4286068e-6;
@@ -300,10 +301,11 @@ fn exp_neg(x_in: f32) -> f32 {
     let nf = f32(n);
     let r = (x - nf * LN2_HI) - nf * LN2_LO;
     let t = -r;
-    let p = 1.0
-        + t * (1.0
-            + t * (0.5
-                + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let low = (1.0 + t) + t2 * (0.5 + t * (1.0 / 6.0));
+    let high = (1.0 / 24.0 + t * (1.0 / 120.0)) + t2 * (1.0 / 720.0);
+    let p = low + t4 * high;
     let scale = bitcast<f32>(u32(127 - n) << 23u);
     return select(0.0, p * scale, x < 87.0);
 }

@@ -15,11 +15,14 @@ pub fn exp_neg(x: f32) -> f32 {
     let n = (x * std::f32::consts::LOG2_E + 0.5) as i32;
     let r = (x - n as f32 * LN2_HI) - n as f32 * LN2_LO;
     let t = -r;
-    // e^t by its Taylor series (degree 6: error below 3e-8 on [-ln2/2, ln2/2]).
-    let p = 1.0
-        + t * (1.0
-            + t * (0.5
-                + t * (1.0 / 6.0 + t * (1.0 / 24.0 + t * (1.0 / 120.0 + t * (1.0 / 720.0))))));
+    // e^t by its Taylor series (degree 6: error below 3e-8 on [-ln2/2, ln2/2]), in
+    // Estrin's scheme: three independent pairs joined by powers of t, so the chain of
+    // dependent operations is half Horner's (the renderers' loops are latency bound).
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let low = (1.0 + t) + t2 * (0.5 + t * (1.0 / 6.0));
+    let high = (1.0 / 24.0 + t * (1.0 / 120.0)) + t2 * (1.0 / 720.0);
+    let p = low + t4 * high;
     let scale = f32::from_bits(((127 - n) as u32) << 23);
     // Beyond 87 the true value is below f32's normal range: flush it to zero so long
     // opaque paths end at exactly zero transmittance.

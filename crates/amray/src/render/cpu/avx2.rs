@@ -220,20 +220,37 @@ pub(super) struct Segments {
     pub grey: bool,
 }
 
-/// Shade eight located samples over length `dt`, as the scalar `Shade` impls do:
-/// `shade!(NEAREST, pairs, shade, brick, at, dt)` gives the [`Segments`] (`pairs` as
-/// for `fetch!`). A macro, as `fetch!`
-/// is: as a target-feature function it was left out of line once two loops called it,
-/// and passing the look-ups and segments through memory made the call a fifth of the
-/// shading time.
+/// The values eight located samples `at` shade from: the field's, and for the physical
+/// model the temperature's (else zero): `look_up!(NEAREST, pairs, shade, brick, at)`
+/// (`pairs` as for `fetch!`). Apart from [`shade_values!`] so that a loop can issue
+/// several steps' look-ups before their shading.
 ///
 /// Safety: as `fetch!`, for the brick's values and the temperature bricks.
-macro_rules! shade {
-    ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
-        let (s, b, at, dt): (&Shade, &BrickLanes, &At, __m256) = ($s, $b, $at, $dt);
-
+macro_rules! look_up {
+    ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr) => {{
+        let (s, b, at): (&Shade, &BrickLanes, &At) = ($s, $b, $at);
         // SAFETY: forwarded from the caller.
         let v = unsafe { fetch!($nearest, $pairs, b.values, b, at) };
+        let secondary = match s {
+            // SAFETY: forwarded from the caller (same layout as the brick).
+            Shade::Physical { temperature, .. } => unsafe {
+                fetch!($nearest, $pairs, temperature, b, at)
+            },
+            _ => _mm256_setzero_ps(),
+        };
+        [v, secondary]
+    }};
+}
+pub(super) use look_up;
+
+/// Shade eight samples, looked up as [`look_up!`] gives them, over length `dt`, as the
+/// scalar `Shade` impls do: `shade_values!(shade, values, dt)` gives the [`Segments`].
+/// A macro, as `fetch!` is: as a target-feature function it was left out of line once
+/// two loops called it, and passing the look-ups and segments through memory made the
+/// call a fifth of the shading time.
+macro_rules! shade_values {
+    ($s:expr, $values:expr, $dt:expr) => {{
+        let (s, [v, log_t], dt): (&Shade, [__m256; 2], __m256) = ($s, $values, $dt);
         match s {
             Shade::Emit => Segments {
                 radiance: [_mm256_mul_ps(v, dt); 3],
@@ -271,12 +288,7 @@ macro_rules! shade {
                     grey: true,
                 }
             }
-            Shade::Physical {
-                optics,
-                temperature,
-            } => {
-                // SAFETY: forwarded from the caller (same layout as the brick).
-                let log_t = unsafe { fetch!($nearest, $pairs, temperature, b, at) };
+            Shade::Physical { optics, .. } => {
                 // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
                 let rho = _mm256_max_ps(v, _mm256_setzero_ps());
                 let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
@@ -312,7 +324,17 @@ macro_rules! shade {
         }
     }};
 }
-pub(super) use shade;
+pub(super) use shade_values;
+
+/// [`look_up!`] then [`shade_values!`]: `shade!(NEAREST, pairs, shade, brick, at, dt)`.
+///
+/// Safety: as `look_up!`.
+macro_rules! shade {
+    ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
+        let s: &Shade = $s;
+        shade_values!(s, look_up!($nearest, $pairs, s, $b, $at), $dt)
+    }};
+}
 
 /// Composite the first `m` of eight segments in order, as `RayState::apply` does; true
 /// when the ray became opaque (then only the samples up to that one count).

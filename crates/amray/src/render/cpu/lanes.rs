@@ -222,14 +222,21 @@ pub(super) fn exp_neg(x: __m256) -> __m256 {
         _mm256_mul_ps(nf, splat(LN2_LO)),
     );
     let t = _mm256_xor_ps(r, splat(-0.0));
-    // Horner's scheme, innermost first, as the scalar expression nests it. Written out:
-    // closures here stay calls (they do not inherit the target feature).
-    let p = _mm256_add_ps(splat(1.0 / 120.0), _mm256_mul_ps(t, splat(1.0 / 720.0)));
-    let p = _mm256_add_ps(splat(1.0 / 24.0), _mm256_mul_ps(t, p));
-    let p = _mm256_add_ps(splat(1.0 / 6.0), _mm256_mul_ps(t, p));
-    let p = _mm256_add_ps(splat(0.5), _mm256_mul_ps(t, p));
-    let p = _mm256_add_ps(splat(1.0), _mm256_mul_ps(t, p));
-    let p = _mm256_add_ps(splat(1.0), _mm256_mul_ps(t, p));
+    // Estrin's scheme, grouped as the scalar expression groups it.
+    let t2 = _mm256_mul_ps(t, t);
+    let t4 = _mm256_mul_ps(t2, t2);
+    let low = _mm256_add_ps(
+        _mm256_add_ps(splat(1.0), t),
+        _mm256_mul_ps(
+            t2,
+            _mm256_add_ps(splat(0.5), _mm256_mul_ps(t, splat(1.0 / 6.0))),
+        ),
+    );
+    let high = _mm256_add_ps(
+        _mm256_add_ps(splat(1.0 / 24.0), _mm256_mul_ps(t, splat(1.0 / 120.0))),
+        _mm256_mul_ps(t2, splat(1.0 / 720.0)),
+    );
+    let p = _mm256_add_ps(low, _mm256_mul_ps(t4, high));
     let scale = _mm256_castsi256_ps(_mm256_slli_epi32::<23>(_mm256_sub_epi32(
         _mm256_set1_epi32(127),
         n,

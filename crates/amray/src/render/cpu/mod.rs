@@ -200,7 +200,7 @@ fn render_tile(
         let (pw, ph) = ray_packets::PACKET_SIZE;
         out.resize((tw * th) as usize, RayState::default());
         let mut pixels = Vec::with_capacity((pw * ph) as usize);
-        let mut stack = crate::partition::PacketStack::default();
+        let mut scratch = ray_packets::PacketScratch::new(volume);
         for py in (y0..y1).step_by(ph as usize) {
             for px in (x0..x1).step_by(pw as usize) {
                 pixels.clear();
@@ -212,7 +212,7 @@ fn render_tile(
                     frame,
                     opts,
                     &pixels,
-                    &mut stack,
+                    &mut scratch,
                     &mut counters,
                 );
                 for (&(x, y), s) in pixels.iter().zip(states) {

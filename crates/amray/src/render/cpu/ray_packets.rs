@@ -12,7 +12,9 @@
 
 use std::arch::x86_64::*;
 
-use super::avx2::{At, BrickLanes, LaneBlock, Segments, Shade, fetch, locate, shade};
+use super::avx2::{
+    At, BrickLanes, LaneBlock, Segments, Shade, fetch, locate, look_up, shade_values,
+};
 use super::lanes::{emitted, exp_neg, gather, gather_edges, gather_rows, lerp, truncate};
 use super::lanes::{lanes, lanes_i32, load, splat};
 use super::{BlockMarch, Volume, march_path, ray_origin};
@@ -54,15 +56,34 @@ impl LaneRays {
     }
 }
 
+/// Memory a tile's packets reuse: the traversal stack, the lanes' coordinates per level
+/// and the current block's paths.
+pub(super) struct PacketScratch {
+    pub stack: PacketStack,
+    /// Per level, the packet's rays in cell units, once some block of it is visited.
+    levels: Vec<Option<LevelRays>>,
+    path: PathLanes,
+}
+
+impl PacketScratch {
+    pub(super) fn new(volume: &Volume) -> PacketScratch {
+        PacketScratch {
+            stack: PacketStack::default(),
+            levels: vec![None; volume.partition.level_dx().len()],
+            path: PathLanes::default(),
+        }
+    }
+}
+
 /// Integrate the camera rays through the centres of `pixels` (at most eight) as one
-/// packet (`stack`: scratch memory for the traversal); `counters` gathers (samples,
-/// skipped sample positions).
+/// packet (`scratch`: the tile's reused memory); `counters` gathers (samples, skipped
+/// sample positions).
 pub(super) fn cast_packet(
     volume: &Volume,
     frame: &Frame,
     opts: &RenderOptions,
     pixels: &[(u32, u32)],
-    stack: &mut PacketStack,
+    scratch: &mut PacketScratch,
     counters: &mut (u64, u64),
 ) -> [RayState; PACKET] {
     debug_assert!(pixels.len() <= PACKET);
@@ -76,12 +97,20 @@ pub(super) fn cast_packet(
     let mut state = LaneRays::new();
     let pruned: &[bool] = if opts.skip_empty { &volume.pruned } else { &[] };
     let range = (0.0, f64::INFINITY);
+    let PacketScratch {
+        stack,
+        levels,
+        path,
+    } = scratch;
+    levels.fill(None);
     volume
         .partition
         .traverse_packet(&rays, lanes, range, pruned, stack, |block, mask, spans| {
             let blk = BlockMarch::new(volume, opts, block as usize);
-            if let Some(on) = march_lanes(volume, &blk, &rays, (mask, spans), &mut state, counters)
-            {
+            let level = volume.partition.blocks()[block as usize].level as usize;
+            let cells = levels[level].get_or_insert_with(|| LevelRays::new(&blk, &rays));
+            let lanes = (mask, spans);
+            if let Some(on) = march_lanes(volume, &blk, cells, lanes, path, &mut state, counters) {
                 return on;
             }
             // The block is beyond the lanes' reach: one ray at a time.
@@ -103,8 +132,30 @@ pub(super) fn cast_packet(
     std::array::from_fn(|k| state.get(k))
 }
 
+/// A packet's rays in the cell units of one level: per axis and lane, the origin's
+/// offset from the domain's low corner and the direction, both over the level's cell
+/// size (`Path::new`'s first two quotients, the same for every block of the level).
+#[derive(Clone, Copy)]
+struct LevelRays {
+    origin: [[f64; PACKET]; 3],
+    direction: [[f64; PACKET]; 3],
+}
+
+impl LevelRays {
+    fn new(blk: &BlockMarch, rays: &RayPacket) -> LevelRays {
+        let (o, d) = (rays.origins(), rays.directions());
+        LevelRays {
+            origin: std::array::from_fn(|a| {
+                std::array::from_fn(|k| (o[a][k] - blk.prob_lo[a]) / blk.dx[a])
+            }),
+            direction: std::array::from_fn(|a| std::array::from_fn(|k| d[a][k] / blk.dx[a])),
+        }
+    }
+}
+
 /// The paths of the lanes crossing one block, lane by lane (lanes not crossing it have
 /// no samples).
+#[derive(Default)]
 struct PathLanes {
     start: [[f32; PACKET]; 3],
     step: [[f32; PACKET]; 3],
@@ -117,9 +168,10 @@ struct PathLanes {
 impl PathLanes {
     /// `Path::new` for every lane at once, with its operations in its order (so every
     /// lane's samples are bit for bit the scalar path's), written lane-parallel for the
-    /// compiler to vectorise; `None` if a lane has 2^24 samples or more.
+    /// compiler to vectorise, in place (the paths are larger than a return copies
+    /// cheaply); false if a lane has 2^24 samples or more.
     #[target_feature(enable = "avx2")]
-    fn new(blk: &BlockMarch, rays: &RayPacket, mask: LaneMask, spans: &Spans) -> Option<PathLanes> {
+    fn set(&mut self, blk: &BlockMarch, cells: &LevelRays, mask: LaneMask, spans: &Spans) -> bool {
         let (h, (t0, t1)) = (blk.h, (&spans.t0, &spans.t1));
         // `ceil_count((t1 − t0) / h)` in floating point: exact below 2^24.
         let count: [f64; PACKET] = std::array::from_fn(|k| {
@@ -128,42 +180,33 @@ impl PathLanes {
             (whole + if whole < x { 1.0 } else { 0.0 }).max(1.0)
         });
         if lanes_of(mask).any(|k| count[k] >= (1 << 24) as f64) {
-            return None;
+            return false;
         }
-        let mut p = PathLanes {
-            start: [[0.0; PACKET]; 3],
-            step: [[0.0; PACKET]; 3],
-            last_mid: [[0.0; PACKET]; 3],
-            last_dt: [0.0; PACKET],
-            n: [0; PACKET],
-            h: h as f32,
-        };
+        self.h = h as f32;
         let mut t_first = [0.0; PACKET];
         let mut t_last = [0.0; PACKET];
         for k in 0..PACKET {
             let before_last = t0[k] + (count[k] - 1.0) * h;
             t_first[k] = t0[k] + 0.5 * h;
             t_last[k] = 0.5 * (before_last + t1[k]);
-            p.last_dt[k] = (t1[k] - before_last) as f32;
-            p.n[k] = if mask & (1 << k) != 0 {
+            self.last_dt[k] = (t1[k] - before_last) as f32;
+            self.n[k] = if mask & (1 << k) != 0 {
                 count[k] as i32
             } else {
                 0
             };
         }
-        let (o, d) = (rays.origins(), rays.directions());
         for a in 0..3 {
-            let (lo, dx) = (blk.prob_lo[a], blk.dx[a]);
             let first = blk.lo[a] as f64;
             for k in 0..PACKET {
-                let c0 = (o[a][k] - lo) / dx - first - blk.shift;
-                let cd = d[a][k] / dx;
-                p.start[a][k] = (c0 + t_first[k] * cd) as f32;
-                p.step[a][k] = (h * cd) as f32;
-                p.last_mid[a][k] = (c0 + t_last[k] * cd) as f32;
+                let c0 = cells.origin[a][k] - first - blk.shift;
+                let cd = cells.direction[a][k];
+                self.start[a][k] = (c0 + t_first[k] * cd) as f32;
+                self.step[a][k] = (h * cd) as f32;
+                self.last_mid[a][k] = (c0 + t_last[k] * cd) as f32;
             }
         }
-        Some(p)
+        true
     }
 }
 
@@ -173,8 +216,9 @@ impl PathLanes {
 fn march_lanes(
     volume: &Volume,
     blk: &BlockMarch,
-    rays: &RayPacket,
+    cells: &LevelRays,
     (mask, spans): (LaneMask, &Spans),
+    p: &mut PathLanes,
     state: &mut LaneRays,
     counters: &mut (u64, u64),
 ) -> Option<LaneMask> {
@@ -184,14 +228,16 @@ fn march_lanes(
     }
     let LaneBlock { brick, shade } = LaneBlock::prepare(volume, blk)?;
     // SAFETY: AVX2 is present (checked by `prepare`).
-    let p = unsafe { PathLanes::new(blk, rays, mask, spans)? };
+    if !unsafe { p.set(blk, cells, mask, spans) } {
+        return None;
+    }
     // SAFETY: as above; `brick` indices stay inside the brick's values (and the
     // same-length temperature array), see `BrickLanes`.
     Some(unsafe {
         if blk.nearest {
-            run::<true>(&p, blk, &brick, &shade, mask, state, counters)
+            run::<true>(p, blk, &brick, &shade, mask, state, counters)
         } else {
-            run::<false>(&p, blk, &brick, &shade, mask, state, counters)
+            run::<false>(p, blk, &brick, &shade, mask, state, counters)
         }
     })
 }
@@ -286,12 +332,29 @@ unsafe fn run<const NEAREST: bool>(
             alive = _mm256_andnot_ps(opaque, alive);
         }};
     }
-    // The march with one way of shading, `$shade` of located samples `$at` over `$dt`.
-    // Two steps at a time where it can: their look-ups and shading are independent (only
-    // compositing is in order), so the CPU overlaps one step's long chain of latencies
-    // with the other's.
+    // Steps `j..j + $k` with the shading `$s`: first every step's look-up, then each
+    // step's shading and compositing. The steps are independent until compositing, and
+    // one step is a long chain of latencies (look-ups, table, exponential, division);
+    // issued in this order, the CPU works on several steps' look-ups at once.
+    macro_rules! steps {
+        ($s:expr, $j:expr, $k:literal) => {{
+            let j: i32 = $j;
+            let mut looked = [([_mm256_setzero_ps(); 2], _mm256_setzero_ps()); $k];
+            for (u, looked) in looked.iter_mut().enumerate() {
+                let (c, dt) = place!(j + u as i32);
+                let at = locate::<NEAREST>(c, b);
+                *looked = (look_up!(NEAREST, true, $s, b, &at), dt);
+            }
+            for (u, &(values, dt)) in looked.iter().enumerate() {
+                let seg = shade_values!($s, values, dt);
+                composite!(&seg, live_at!(j + u as i32));
+            }
+        }};
+    }
+    // The march with one way of shading, `$s`: four steps at a time while every lane's
+    // samples last (then two, then one), one at a time where macrocells may be skipped.
     macro_rules! march {
-        ($at:ident, $dt:ident => $shade:expr) => {{
+        ($s:expr) => {{
             let mut j = 0;
             while j < most {
                 let live = live_at!(j);
@@ -299,44 +362,37 @@ unsafe fn run<const NEAREST: bool>(
                 if live_bits == 0 {
                     break;
                 }
-                let (c, dt0) = place!(j);
-                let at0 = locate::<NEAREST>(c, b);
                 if skipping {
-                    let jump = invisible_run::<NEAREST>(p, blk, &at0.q, &c, live_bits, j);
+                    let (c, dt) = place!(j);
+                    let at = locate::<NEAREST>(c, b);
+                    let jump = invisible_run::<NEAREST>(p, blk, &at.q, &c, live_bits, j);
                     if jump > 0 {
                         skipped += jump as u64 * live_bits.count_ones() as u64;
                         j += jump;
                         continue;
                     }
-                }
-                if j + 1 < most && !skipping {
-                    let (c1, dt1) = place!(j + 1);
-                    let at1 = locate::<NEAREST>(c1, b);
-                    let seg0 = {
-                        let ($at, $dt) = (&at0, dt0);
-                        $shade
-                    };
-                    let seg1 = {
-                        let ($at, $dt) = (&at1, dt1);
-                        $shade
-                    };
-                    composite!(&seg0, live);
-                    composite!(&seg1, live_at!(j + 1));
+                    let seg = shade_values!($s, look_up!(NEAREST, true, $s, b, &at), dt);
+                    composite!(&seg, live);
+                    j += 1;
+                } else if j + 4 <= most {
+                    steps!($s, j, 4);
+                    j += 4;
+                } else if j + 2 <= most {
+                    steps!($s, j, 2);
                     j += 2;
                 } else {
-                    let ($at, $dt) = (&at0, dt0);
-                    composite!(&$shade, live);
+                    steps!($s, j, 1);
                     j += 1;
                 }
             }
         }};
     }
     // One loop per way of shading, each with a constant `Shade`, so that the shading
-    // of a step has no branches and the two steps' instructions interleave.
-    // `shade!`'s look-ups rely on this function's own safety contract, and on `b`
-    // having more than one sample across x (checked by `march_lanes`).
+    // of a step has no branches and the steps' instructions interleave.
+    // `look_up!` relies on this function's own safety contract, and on `b` having more
+    // than one sample across x (checked by `march_lanes`).
     match s {
-        Shade::Emit => march!(at, dt => shade!(NEAREST, true, &Shade::Emit, b, at, dt)),
+        Shade::Emit => march!(&Shade::Emit),
         &Shade::Grey {
             entries,
             lo,
@@ -347,7 +403,7 @@ unsafe fn run<const NEAREST: bool>(
                 lo,
                 inv_span,
             };
-            march!(at, dt => shade!(NEAREST, true, &grey, b, at, dt))
+            march!(&grey)
         }
         &Shade::Physical {
             optics,
@@ -357,7 +413,7 @@ unsafe fn run<const NEAREST: bool>(
                 optics,
                 temperature,
             };
-            march!(at, dt => shade!(NEAREST, true, &physical, b, at, dt))
+            march!(&physical)
         }
     }
     for ch in 0..3 {
