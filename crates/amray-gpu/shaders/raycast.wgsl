@@ -310,10 +310,10 @@ fn exp_neg(x_in: f32) -> f32 {
     return select(0.0, p * scale, x < 87.0);
 }
 
-// `integrator::emitted`: (1 − e)/κ, or its series below τ = 0.01.
+// `integrator::emitted`: (1 − e)·(1/κ), or its series below τ = 0.01.
 fn emitted(e: f32, k: f32, tau: f32, dt: f32) -> f32 {
     if (tau > 0.01) {
-        return (1.0 - e) / k;
+        return (1.0 - e) * (1.0 / k);
     }
     return dt * (1.0 - tau * (0.5 - tau * (1.0 / 6.0)));
 }

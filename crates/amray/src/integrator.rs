@@ -8,10 +8,12 @@ use crate::optics::Sample;
 /// `(1 − e^{−τ})/κ` given `e = e^{−τ}`, `τ = κ Δ`: the weight of the emission over the
 /// segment. Below τ = 0.01 the series `Δ (1 − τ/2 + τ²/6)` avoids the cancellation in
 /// `1 − e` (its error there is below τ³/24 ≈ 4e-8 relative), and gives `Δ` at κ = 0.
+/// `1/κ` is a factor rather than a divisor so that the division need not wait for the
+/// exponential: the lane loops are latency bound, and this was their longest wait.
 #[inline(always)]
 fn emitted(e: f32, k: f32, tau: f32, dt: f32) -> f32 {
     if tau > 0.01 {
-        (1.0 - e) / k
+        (1.0 - e) * (1.0 / k)
     } else {
         dt * (1.0 - tau * (0.5 - tau * (1.0 / 6.0)))
     }

@@ -199,7 +199,7 @@ pub(super) fn lanes_i32(v: __m256i) -> [i32; 8] {
 #[inline]
 #[target_feature(enable = "avx2")]
 pub(super) fn emitted(e: __m256, k: __m256, tau: __m256, dt: __m256) -> __m256 {
-    let exact = _mm256_div_ps(_mm256_sub_ps(splat(1.0), e), k);
+    let exact = _mm256_mul_ps(_mm256_sub_ps(splat(1.0), e), _mm256_div_ps(splat(1.0), k));
     let inner = _mm256_sub_ps(splat(0.5), _mm256_mul_ps(tau, splat(1.0 / 6.0)));
     let series = _mm256_mul_ps(dt, _mm256_sub_ps(splat(1.0), _mm256_mul_ps(tau, inner)));
     _mm256_blendv_ps(series, exact, _mm256_cmp_ps::<_CMP_GT_OQ>(tau, splat(0.01)))
