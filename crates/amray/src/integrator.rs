@@ -49,7 +49,7 @@ impl Segment {
         let mut w = [0.0; 4];
         for l in 0..4 {
             let series = dt * (1.0 - tau[l] * (0.5 - tau[l] * (1.0 / 6.0)));
-            let exact = (1.0 - e[l]) / k[l];
+            let exact = (1.0 - e[l]) * (1.0 / k[l]);
             w[l] = if tau[l] > 0.01 { exact } else { series };
         }
         Segment {
