@@ -92,6 +92,45 @@ impl Partition {
         &self,
         rays: &RayPacket,
         lanes: LaneMask,
+        range: (f64, f64),
+        pruned: &[bool],
+        stack: &mut PacketStack,
+        visit: impl FnMut(u32, LaneMask, &Spans) -> LaneMask,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: AVX2 is present (checked above).
+            return unsafe { self.traverse_packet_avx2(rays, lanes, range, pruned, stack, visit) };
+        }
+        self.traverse_packet_with::<false>(rays, lanes, range, pruned, stack, visit)
+    }
+
+    /// [`Partition::traverse_packet`] compiled for AVX2, so that the AVX2 split inlines
+    /// into the walk (as a call it passed the intervals through memory, twice a node).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn traverse_packet_avx2(
+        &self,
+        rays: &RayPacket,
+        lanes: LaneMask,
+        range: (f64, f64),
+        pruned: &[bool],
+        stack: &mut PacketStack,
+        visit: impl FnMut(u32, LaneMask, &Spans) -> LaneMask,
+    ) {
+        self.traverse_packet_with::<true>(rays, lanes, range, pruned, stack, visit)
+    }
+
+    /// The walk of [`Partition::traverse_packet`], splitting with [`split_avx2`] if
+    /// `AVX2` (which the caller must have checked), else with [`split`].
+    #[inline(always)]
+    fn traverse_packet_with<const AVX2: bool>(
+        &self,
+        rays: &RayPacket,
+        lanes: LaneMask,
         (t_min, t_max): (f64, f64),
         pruned: &[bool],
         stack: &mut PacketStack,
@@ -121,7 +160,6 @@ impl Partition {
         pending_spans.clear();
         let mut node = self.root;
         let (mut lo, mut hi) = (span, span);
-        let splitter = Splitter::new();
         loop {
             mask &= alive;
             let skip = mask == 0 || pruned.get(node as usize).copied().unwrap_or(false);
@@ -133,12 +171,9 @@ impl Partition {
                         low,
                         high,
                         ..
-                    } => match splitter.split(
-                        rays,
-                        (mask, &span),
-                        (axis as usize, plane),
-                        &mut lo,
-                        &mut hi,
+                    } => match order(
+                        mask,
+                        split_lanes::<AVX2>(rays, &span, (axis as usize, plane), &mut lo, &mut hi),
                     ) {
                         Some((low_mask, high_mask, high_first)) => {
                             let (first, second) = if high_first {
@@ -184,39 +219,22 @@ impl Partition {
     }
 }
 
-/// How splits are decided on this CPU: with AVX2 where the CPU has it (four lanes per
-/// vector, masks from one instruction), else lane by lane.
-struct Splitter {
+/// [`split_avx2`] if `AVX2` (the caller has checked that the CPU has it), else
+/// [`split`].
+#[inline(always)]
+fn split_lanes<const AVX2: bool>(
+    rays: &RayPacket,
+    span: &Spans,
+    (axis, plane): (usize, f64),
+    low: &mut Spans,
+    high: &mut Spans,
+) -> SplitLanes {
     #[cfg(target_arch = "x86_64")]
-    avx2: bool,
-}
-
-impl Splitter {
-    fn new() -> Splitter {
-        Splitter {
-            #[cfg(target_arch = "x86_64")]
-            avx2: std::is_x86_feature_detected!("avx2"),
-        }
+    if AVX2 {
+        // SAFETY: `AVX2` is set only where the CPU has AVX2 (see `traverse_packet`).
+        return unsafe { split_avx2(rays, span, axis, plane, low, high) };
     }
-
-    /// [`split`]: the lanes in the low and the high child and whether high goes first.
-    #[inline]
-    fn split(
-        &self,
-        rays: &RayPacket,
-        (mask, span): (LaneMask, &Spans),
-        (axis, plane): (usize, f64),
-        low: &mut Spans,
-        high: &mut Spans,
-    ) -> Option<(LaneMask, LaneMask, bool)> {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: AVX2 is present (checked in `new`).
-            let lanes = unsafe { split_avx2(rays, span, axis, plane, low, high) };
-            return order(mask, lanes);
-        }
-        order(mask, split(rays, span, axis, plane, low, high))
-    }
+    split(rays, span, axis, plane, low, high)
 }
 
 /// Lanes of a split as `split` finds them: in the low child, in the high child, crossing
@@ -281,6 +299,7 @@ fn split(
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
+#[inline]
 #[target_feature(enable = "avx2")]
 fn split_avx2(
     rays: &RayPacket,
