@@ -59,7 +59,7 @@ impl LaneRays {
 /// Memory a tile's packets reuse: the traversal stack, the lanes' coordinates per level
 /// and the current block's paths.
 pub(super) struct PacketScratch {
-    pub stack: PacketStack,
+    stack: PacketStack,
     /// Per level, the packet's rays in cell units, once some block of it is visited.
     levels: Vec<Option<LevelRays>>,
     path: PathLanes,
