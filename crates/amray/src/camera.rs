@@ -255,6 +255,46 @@ impl Frame {
             (o, self.forward)
         }
     }
+
+    /// [`ray`](Self::ray) for `N` image points at once, as origins and directions per
+    /// axis with one lane per point: the same operations in the same order, bit for bit,
+    /// written lane by lane so that a caller compiled for a vector ISA gets its divisions
+    /// and square roots several at a time (inlined for that reason).
+    #[inline(always)]
+    pub fn rays<const N: usize>(&self, x: [f64; N], y: [f64; N]) -> [[[f64; N]; 3]; 2] {
+        let (w, h) = (self.width as f64, self.height as f64);
+        let mut sx = [0.0; N];
+        let mut sy = [0.0; N];
+        for k in 0..N {
+            sx[k] = (2.0 * x[k] / w - 1.0) * self.half_width;
+            sy[k] = (1.0 - 2.0 * y[k] / h) * self.half_height;
+        }
+        let mut plane = [[0.0; N]; 3];
+        for (a, plane) in plane.iter_mut().enumerate() {
+            let base = if self.perspective {
+                self.forward[a]
+            } else {
+                self.position[a]
+            };
+            for k in 0..N {
+                plane[k] = base + sx[k] * self.right[a] + sy[k] * self.up[a];
+            }
+        }
+        if !self.perspective {
+            return [plane, self.forward.map(|f| [f; N])];
+        }
+        let mut length = [0.0; N];
+        for k in 0..N {
+            let [x, y, z] = [plane[0][k], plane[1][k], plane[2][k]];
+            length[k] = (x * x + y * y + z * z).sqrt();
+        }
+        for plane in &mut plane {
+            for k in 0..N {
+                plane[k] /= length[k];
+            }
+        }
+        [self.position.map(|p| [p; N]), plane]
+    }
 }
 
 #[cfg(test)]
@@ -313,5 +353,32 @@ mod tests {
         let (_, d) = f.ray(4.0, 4.0);
         assert!((d[2] + 1.0).abs() < 1e-12);
         assert!(d.iter().all(|v| v.is_finite()));
+    }
+
+    /// `rays` is `ray` lane by lane, bit for bit, for both lenses and odd image sizes.
+    #[test]
+    fn rays_equal_ray_lane_by_lane() {
+        let lenses = [
+            Lens::Perspective { fov_y: 37.0 },
+            Lens::Orthographic { width: 3.3 },
+        ];
+        for lens in lenses {
+            let cam = Camera {
+                position: [0.3, -2.0, 1.7],
+                look_at: [0.1, 0.2, 0.4],
+                up: [0.2, 0.0, 1.0],
+                lens,
+            };
+            let f = cam.frame(37, 23).unwrap();
+            let x: [f64; 8] = std::array::from_fn(|k| 0.5 + 4.7 * k as f64);
+            let y: [f64; 8] = std::array::from_fn(|k| 22.5 - 2.9 * k as f64);
+            let [o, d] = f.rays(x, y);
+            for k in 0..8 {
+                let (want_o, want_d) = f.ray(x[k], y[k]);
+                let bits = |v: [f64; 3]| v.map(f64::to_bits);
+                assert_eq!(bits([o[0][k], o[1][k], o[2][k]]), bits(want_o), "{lens:?}");
+                assert_eq!(bits([d[0][k], d[1][k], d[2][k]]), bits(want_d), "{lens:?}");
+            }
+        }
     }
 }

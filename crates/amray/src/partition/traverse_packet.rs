@@ -43,6 +43,20 @@ impl RayPacket {
         &self.d
     }
 
+    /// The rays with origins `o` and directions `d`, per axis and lane (as [`set`](Self::set)
+    /// gives them lane by lane; inlined, so that a caller compiled for a vector ISA takes
+    /// the reciprocals several at a time).
+    #[inline(always)]
+    pub fn from_lanes(o: [[f64; PACKET]; 3], d: [[f64; PACKET]; 3]) -> RayPacket {
+        let mut inv = [[0.0; PACKET]; 3];
+        for a in 0..3 {
+            for k in 0..PACKET {
+                inv[a][k] = 1.0 / d[a][k];
+            }
+        }
+        RayPacket { o, d, inv }
+    }
+
     /// Set lane `k`'s ray.
     pub fn set(&mut self, k: usize, o: [f64; 3], d: [f64; 3]) {
         for a in 0..3 {

@@ -87,13 +87,9 @@ pub(super) fn cast_packet(
     counters: &mut (u64, u64),
 ) -> [RayState; PACKET] {
     debug_assert!(pixels.len() <= PACKET);
-    let mut rays = RayPacket::default();
-    let mut lanes: LaneMask = 0;
-    for (k, &(x, y)) in pixels.iter().enumerate() {
-        let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
-        rays.set(k, ray_origin(volume, frame, o, d), d);
-        lanes |= 1 << k;
-    }
+    // SAFETY: ray packets run only where the CPU has AVX2 (see `render_tile`).
+    let rays = unsafe { camera_rays(volume, frame, pixels) };
+    let lanes = ((1u32 << pixels.len()) - 1) as LaneMask;
     let mut state = LaneRays::new();
     let pruned: &[bool] = if opts.skip_empty { &volume.pruned } else { &[] };
     let range = (0.0, f64::INFINITY);
@@ -108,7 +104,8 @@ pub(super) fn cast_packet(
         .traverse_packet(&rays, lanes, range, pruned, stack, |block, mask, spans| {
             let blk = BlockMarch::new(volume, opts, block as usize);
             let level = volume.partition.blocks()[block as usize].level as usize;
-            let cells = levels[level].get_or_insert_with(|| LevelRays::new(&blk, &rays));
+            // SAFETY: ray packets run only where the CPU has AVX2 (see `render_tile`).
+            let cells = levels[level].get_or_insert_with(|| unsafe { LevelRays::new(&blk, &rays) });
             let lanes = (mask, spans);
             if let Some(on) = march_lanes(volume, &blk, cells, lanes, path, &mut state, counters) {
                 return on;
@@ -132,6 +129,32 @@ pub(super) fn cast_packet(
     std::array::from_fn(|k| state.get(k))
 }
 
+/// The camera rays through the centres of `pixels` (at most eight; the other lanes get
+/// the top-left pixel's ray), as `cast` starts them one at a time, bit for bit.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[target_feature(enable = "avx2")]
+fn camera_rays(volume: &Volume, frame: &Frame, pixels: &[(u32, u32)]) -> RayPacket {
+    let (mut x, mut y) = ([0.5; PACKET], [0.5; PACKET]);
+    for (k, &(px, py)) in pixels.iter().enumerate() {
+        (x[k], y[k]) = (px as f64 + 0.5, py as f64 + 0.5);
+    }
+    let [mut o, d] = frame.rays(x, y);
+    if !frame.is_perspective() {
+        for k in 0..pixels.len() {
+            let at = ray_origin(
+                volume,
+                frame,
+                [0, 1, 2].map(|a| o[a][k]),
+                [0, 1, 2].map(|a| d[a][k]),
+            );
+            (o[0][k], o[1][k], o[2][k]) = (at[0], at[1], at[2]);
+        }
+    }
+    RayPacket::from_lanes(o, d)
+}
+
 /// A packet's rays in the cell units of one level: per axis and lane, the origin's
 /// offset from the domain's low corner and the direction, both over the level's cell
 /// size (`Path::new`'s first two quotients, the same for every block of the level).
@@ -142,14 +165,25 @@ struct LevelRays {
 }
 
 impl LevelRays {
+    /// Compiled for AVX2, for four divisions at a time.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
     fn new(blk: &BlockMarch, rays: &RayPacket) -> LevelRays {
         let (o, d) = (rays.origins(), rays.directions());
-        LevelRays {
-            origin: std::array::from_fn(|a| {
-                std::array::from_fn(|k| (o[a][k] - blk.prob_lo[a]) / blk.dx[a])
-            }),
-            direction: std::array::from_fn(|a| std::array::from_fn(|k| d[a][k] / blk.dx[a])),
+        let mut cells = LevelRays {
+            origin: [[0.0; PACKET]; 3],
+            direction: [[0.0; PACKET]; 3],
+        };
+        for a in 0..3 {
+            let (lo, dx) = (blk.prob_lo[a], blk.dx[a]);
+            for k in 0..PACKET {
+                cells.origin[a][k] = (o[a][k] - lo) / dx;
+                cells.direction[a][k] = d[a][k] / dx;
+            }
         }
+        cells
     }
 }
 
