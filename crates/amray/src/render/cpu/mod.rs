@@ -163,19 +163,32 @@ pub fn render_with_progress(
             tile
         })
         .collect();
+    // Tiles cover every pixel, so both images start as zeros (pages the allocator
+    // hands out zeroed) and are filled a row of tiles per task: a serial copy and its
+    // page faults had cost 8% of a two-thread data1 frame.
     let n = w as usize * h as usize;
     let mut radiance = vec![[0.0; 3]; n];
-    let mut transmittance = vec![[1.0; 3]; n];
+    let mut transmittance = vec![[0.0; 3]; n];
+    let band = (TILE * w) as usize;
+    radiance
+        .par_chunks_mut(band)
+        .zip(transmittance.par_chunks_mut(band))
+        .enumerate()
+        .for_each(|(ty, (radiance, transmittance))| {
+            let row = &tiles[ty * tiles_x as usize..][..tiles_x as usize];
+            for (tx, (states, ..)) in row.iter().enumerate() {
+                let x0 = tx as u32 * TILE;
+                let tw = TILE.min(w - x0);
+                for (i, s) in states.iter().enumerate() {
+                    let (x, y) = (x0 + i as u32 % tw, i as u32 / tw);
+                    let p = y as usize * w as usize + x as usize;
+                    radiance[p] = s.radiance;
+                    transmittance[p] = s.transmittance;
+                }
+            }
+        });
     let mut stats = RenderStats::default();
-    for (t, (states, samples, skipped)) in tiles.into_iter().enumerate() {
-        let (x0, y0) = ((t as u32 % tiles_x) * TILE, (t as u32 / tiles_x) * TILE);
-        let tw = TILE.min(w - x0);
-        for (i, s) in states.into_iter().enumerate() {
-            let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
-            let p = y as usize * w as usize + x as usize;
-            radiance[p] = s.radiance;
-            transmittance[p] = s.transmittance;
-        }
+    for (_, samples, skipped) in &tiles {
         stats.samples += samples;
         stats.skipped += skipped;
     }
