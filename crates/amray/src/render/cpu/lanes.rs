@@ -93,22 +93,20 @@ pub(super) unsafe fn gather_edges(
     }));
     // Zero-extended (both are non-negative): no sign extension per address.
     let offsets = offsets.map(|e| e as u32 as usize);
-    let mut pairs = [[_mm_setzero_ps(); 8]; 4];
-    for (k, &i) in index.iter().enumerate() {
-        // SAFETY: the caller guarantees both floats of every edge of every lane are
-        // inside `values`; `_mm_loadl_epi64` reads 8 bytes unaligned.
-        unsafe {
-            let p = values.as_ptr().add(i as u32 as usize);
-            for (e, &o) in offsets.iter().enumerate() {
-                pairs[e][k] = _mm_castsi128_ps(_mm_loadl_epi64(p.add(o).cast()));
-            }
-        }
-    }
+    let base = index.map(|i| values.as_ptr().wrapping_add(i as u32 as usize));
+    // Lanes `k` and `m`'s pairs at offset `o`, in the low and high halves: one load and
+    // one load into the high half (`movhps`), where a load apiece and a shuffle were.
+    // SAFETY: the caller guarantees both floats of every edge of every lane are inside
+    // `values`; the 8-byte loads are unaligned.
+    let two = |k: usize, m: usize, o: usize| unsafe {
+        let low = _mm_load_sd(base[k].add(o).cast());
+        _mm_castpd_ps(_mm_loadh_pd(low, base[m].add(o).cast()))
+    };
     // Lanes (0, 1, 4, 5) in `a` and (2, 3, 6, 7) in `b`, pairs in 64-bit halves, so that
     // one in-lane shuffle of `a` and `b` puts the lanes back in order.
-    pairs.map(|q| {
-        let a = _mm256_set_m128(_mm_movelh_ps(q[4], q[5]), _mm_movelh_ps(q[0], q[1]));
-        let b = _mm256_set_m128(_mm_movelh_ps(q[6], q[7]), _mm_movelh_ps(q[2], q[3]));
+    offsets.map(|o| {
+        let a = _mm256_set_m128(two(4, 5, o), two(0, 1, o));
+        let b = _mm256_set_m128(two(6, 7, o), two(2, 3, o));
         (
             _mm256_shuffle_ps::<0b10_00_10_00>(a, b),
             _mm256_shuffle_ps::<0b11_01_11_01>(a, b),
