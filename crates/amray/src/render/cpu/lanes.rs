@@ -58,7 +58,7 @@ pub(super) unsafe fn gather(values: &[f32], index: &[i32; 8], offset: i32) -> __
     // (Xeon @ 2.0 GHz VM) the hardware gather made the data1 bench frame 20–25% slower
     // (0.62 s against 0.49 s, same run); gathers are microcoded and slow on many CPUs.
     // SAFETY: the caller guarantees every lane indexes inside `values`.
-    let load = |k: usize| unsafe { *values.get_unchecked((index[k] + offset) as usize) };
+    let load = |k: usize| unsafe { *values.get_unchecked((index[k] + offset) as u32 as usize) };
     _mm256_setr_ps(
         load(0),
         load(1),
@@ -129,7 +129,8 @@ pub(super) unsafe fn gather_rows(values: &[f32], index: &[i32; 8]) -> [__m256; 8
             .all(|&i| i >= 0 && (i as usize + 8) <= values.len())
     );
     // SAFETY: the caller guarantees every lane's row is inside `values`; unaligned.
-    let row = |k: usize| unsafe { _mm256_loadu_ps(values.as_ptr().add(index[k] as usize)) };
+    // Zero-extended (indices are non-negative): no sign extension per address.
+    let row = |k: usize| unsafe { _mm256_loadu_ps(values.as_ptr().add(index[k] as u32 as usize)) };
     let r: [__m256; 8] = std::array::from_fn(row);
     let t = [
         _mm256_unpacklo_ps(r[0], r[1]),
