@@ -61,14 +61,22 @@ impl Partition {
         pruned: &[bool],
         mut visit: impl FnMut(u32, f64, f64) -> bool,
     ) {
-        let Some((a, b)) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi) else {
-            return;
-        };
-        let (ta, tb) = (a.max(t_min), b.min(t_max));
-        if ta >= tb {
-            return;
+        if let Some(span) = self.clip(o, d, (t_min, t_max)) {
+            self.walk(self.root, o, d, span, pruned, &mut visit);
         }
-        self.walk(self.root, o, d, (ta, tb), pruned, &mut visit);
+    }
+
+    /// The part of `[t_min, t_max]` where the ray `o + t d` is inside the domain, if any
+    /// (the interval every traversal starts from, single ray or packet lane).
+    pub(super) fn clip(
+        &self,
+        o: [f64; 3],
+        d: [f64; 3],
+        (t_min, t_max): (f64, f64),
+    ) -> Option<(f64, f64)> {
+        let (a, b) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi)?;
+        let (ta, tb) = (a.max(t_min), b.min(t_max));
+        (ta < tb).then_some((ta, tb))
     }
 
     /// Traverse the subtree at `start` for the ray over `[ta, tb]` (inside the subtree's

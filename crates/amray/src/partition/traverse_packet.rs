@@ -4,7 +4,6 @@
 //! and intervals that [`Partition::traverse_pruned`] gives it alone, in the same order,
 //! bit for bit: the split decisions and plane crossings are the single-ray ones, per lane.
 
-use super::traverse::clip_ray_to_box;
 use super::{Node, Partition};
 
 /// Rays per packet.
@@ -145,7 +144,7 @@ impl Partition {
         &self,
         rays: &RayPacket,
         lanes: LaneMask,
-        (t_min, t_max): (f64, f64),
+        range: (f64, f64),
         pruned: &[bool],
         stack: &mut PacketStack,
         mut visit: impl FnMut(u32, LaneMask, &Spans) -> LaneMask,
@@ -157,12 +156,9 @@ impl Partition {
         let mut mask: LaneMask = 0;
         for k in lanes_of(lanes) {
             let (o, d) = rays.ray(k);
-            if let Some((a, b)) = clip_ray_to_box(o, d, self.prob_lo, self.prob_hi) {
-                let (ta, tb) = (a.max(t_min), b.min(t_max));
-                if ta < tb {
-                    mask |= 1 << k;
-                    (span.t0[k], span.t1[k]) = (ta, tb);
-                }
+            if let Some((ta, tb)) = self.clip(o, d, range) {
+                mask |= 1 << k;
+                (span.t0[k], span.t1[k]) = (ta, tb);
             }
         }
         let mut alive = mask;
