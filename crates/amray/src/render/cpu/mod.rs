@@ -312,6 +312,8 @@ struct Visit {
 /// What marching one block needs besides the ray: the same for every ray crossing it.
 struct BlockMarch<'v> {
     block: usize,
+    /// The block's level.
+    level: usize,
     values: &'v [f32],
     dims: [usize; 3],
     /// Per-level step `h = s · min dx`.
@@ -336,6 +338,7 @@ impl<'v> BlockMarch<'v> {
         let centred = volume.bricks.centering() == Centering::Cell;
         BlockMarch {
             block,
+            level,
             values: &brick.values,
             dims: brick.dims(),
             h: opts.step * dx[0].min(dx[1]).min(dx[2]),

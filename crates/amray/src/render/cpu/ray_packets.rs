@@ -103,9 +103,9 @@ pub(super) fn cast_packet(
         .partition
         .traverse_packet(&rays, lanes, range, pruned, stack, |block, mask, spans| {
             let blk = BlockMarch::new(volume, opts, block as usize);
-            let level = volume.partition.blocks()[block as usize].level as usize;
             // SAFETY: ray packets run only where the CPU has AVX2 (see `render_tile`).
-            let cells = levels[level].get_or_insert_with(|| unsafe { LevelRays::new(&blk, &rays) });
+            let cells =
+                levels[blk.level].get_or_insert_with(|| unsafe { LevelRays::new(&blk, &rays) });
             let lanes = (mask, spans);
             if let Some(on) = march_lanes(volume, &blk, cells, lanes, path, &mut state, counters) {
                 return on;
