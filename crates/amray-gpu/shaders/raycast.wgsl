@@ -96,7 +96,8 @@ struct Params {
 // physical model the colour table, (F̂_R, F̂_G, F̂_B, 0)), node pruning
 // flags, macrocell invisibility flags.
 @group(0) @binding(4) var<storage, read> tf: array<u32>;
-// Per pixel: radiance RGB then transmittance RGB.
+// Radiance RGB of every pixel, then transmittance RGB of every pixel (two planes, so
+// that the host copies each into its image as it is).
 @group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
 // Per workgroup: samples taken and sample positions skipped.
 @group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
@@ -623,13 +624,14 @@ fn main(
         var d: vec3<real>;
         camera_ray(gid.x, gid.y, &o, &d);
         let ray = integrate(o, d, &counters);
-        let p = 6u * (gid.y * params.width + gid.x);
+        let p = 3u * (gid.y * params.width + gid.x);
+        let t = 3u * params.width * params.height + p;
         out_px[p] = ray.radiance.x;
         out_px[p + 1u] = ray.radiance.y;
         out_px[p + 2u] = ray.radiance.z;
-        out_px[p + 3u] = ray.transmittance.x;
-        out_px[p + 4u] = ray.transmittance.y;
-        out_px[p + 5u] = ray.transmittance.z;
+        out_px[t] = ray.transmittance.x;
+        out_px[t + 1u] = ray.transmittance.y;
+        out_px[t + 2u] = ray.transmittance.z;
     }
     atomicAdd(&wg_taken, counters.taken);
     atomicAdd(&wg_skipped, counters.skipped);

@@ -19,6 +19,9 @@ pub struct AdapterReport {
     /// True when the adapter has 64-bit floats in shaders (ray setup and traversal then
     /// run in f64, exactly as on the CPU).
     pub shader_f64: bool,
+    /// True when the adapter can write GPU timestamps in compute passes (the renderer
+    /// then reports each frame's kernel time).
+    pub timestamp_query: bool,
     /// Largest storage buffer binding, bytes.
     pub max_storage_buffer_binding_size: u64,
     /// Largest buffer, bytes.
@@ -44,6 +47,7 @@ impl AdapterReport {
             driver: info.driver,
             driver_info: info.driver_info,
             shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
+            timestamp_query: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
             max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
@@ -61,6 +65,7 @@ impl std::fmt::Display for AdapterReport {
         writeln!(f, "device type:  {}", self.device_type)?;
         writeln!(f, "driver:       {} ({})", self.driver, self.driver_info)?;
         writeln!(f, "shader f64:   {}", self.shader_f64)?;
+        writeln!(f, "timestamps:   {}", self.timestamp_query)?;
         writeln!(
             f,
             "limits:       storage binding {} B, buffer {} B, {} storage buffers/stage, \
@@ -107,13 +112,17 @@ pub fn adapter_info() -> Result<AdapterReport> {
 
 impl GpuContext {
     /// Pick the best adapter and open a device with all of its limits (the renderer
-    /// sizes its bindings from them) and 64-bit shader floats where available.
+    /// sizes its bindings from them), and 64-bit shader floats and timestamp queries
+    /// where available.
     pub fn new() -> Result<GpuContext> {
         let adapter = request_adapter()?;
         let report = AdapterReport::new(&adapter);
         let mut required_features = wgpu::Features::empty();
         if report.shader_f64 {
             required_features |= wgpu::Features::SHADER_F64;
+        }
+        if report.timestamp_query {
+            required_features |= wgpu::Features::TIMESTAMP_QUERY;
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("amray"),

@@ -183,7 +183,7 @@ impl Layout {
 }
 
 /// The per-transfer-function words and where their parts start.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug)]
 pub(crate) struct TfWords {
     pub words: Vec<u32>,
     pub table_len: u32,

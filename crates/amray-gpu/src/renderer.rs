@@ -95,6 +95,24 @@ struct BrickSet {
     resident: Vec<bool>,
 }
 
+/// The per-transfer-function words on the GPU, and what they were compiled from: a frame
+/// with equal optics reuses them without recompiling (on data3, compiling takes ~2 ms of
+/// host time, a large part of a frame at GPU speed).
+struct TfState {
+    optics: Optics,
+    words: TfWords,
+    buffer: wgpu::Buffer,
+}
+
+/// GPU timestamps around the frame's compute pass, resolved and read back with the image.
+struct KernelTimer {
+    queries: wgpu::QuerySet,
+    resolved: wgpu::Buffer,
+    read: wgpu::Buffer,
+    /// Nanoseconds per timestamp tick.
+    period_ns: f64,
+}
+
 /// Per-size output buffers.
 struct Output {
     width: u32,
@@ -119,12 +137,16 @@ pub struct GpuRenderer {
     words: wgpu::Buffer,
     /// A 4-byte buffer bound to brick bindings the dataset does not use.
     dummy: wgpu::Buffer,
-    tf: Option<(TfWords, wgpu::Buffer)>,
+    /// The last transfer function's words, and the optics they were compiled from.
+    tf: Option<TfState>,
     /// Bricks uploaded so far, per field and value space (the renderer's field linear
     /// and log10, the physical model's density and log10 temperature).
     sets: Vec<BrickSet>,
     output: Option<Output>,
     uploads: UploadStats,
+    timer: Option<KernelTimer>,
+    /// GPU time of the last frame's compute pass, where the adapter has timestamps.
+    kernel_seconds: Option<f64>,
 }
 
 impl std::fmt::Debug for GpuRenderer {
@@ -290,6 +312,27 @@ impl GpuRenderer {
             .write_buffer(&planes, 0, &real_bytes(&layout.planes, f64));
         ctx.queue
             .write_buffer(&words, 0, bytemuck::cast_slice(&layout.words));
+        let timer = device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| KernelTimer {
+                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("kernel time"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolved: buffer(
+                    "kernel time",
+                    2 * wgpu::QUERY_SIZE as u64,
+                    wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                ),
+                read: buffer(
+                    "read kernel time",
+                    2 * wgpu::QUERY_SIZE as u64,
+                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                ),
+                period_ns: ctx.queue.get_timestamp_period() as f64,
+            });
         Ok(GpuRenderer {
             cpu,
             ctx,
@@ -309,6 +352,8 @@ impl GpuRenderer {
                 gpu_bytes,
                 ..UploadStats::default()
             },
+            timer,
+            kernel_seconds: None,
         })
     }
 
@@ -336,6 +381,12 @@ impl GpuRenderer {
     /// True when ray setup and traversal run in f64 (the adapter has SHADER_F64).
     pub fn uses_f64(&self) -> bool {
         self.f64
+    }
+
+    /// GPU time of the last frame's compute pass (the ray casting alone: no host set-up,
+    /// no read-back), from timestamp queries; `None` where the adapter has none.
+    pub fn kernel_seconds(&self) -> Option<f64> {
+        self.kernel_seconds
     }
 
     /// What has been uploaded so far, and the GPU memory allocated.
@@ -456,6 +507,44 @@ impl GpuRenderer {
         Ok(slot)
     }
 
+    /// Compile and upload the per-transfer-function words of `optics`, unless the last
+    /// frame's optics were equal; the buffer is replaced only when it is too small.
+    fn prepare_tf(&mut self, optics: &Optics) -> Result<()> {
+        if self.tf.as_ref().is_some_and(|t| &t.optics == optics) {
+            return Ok(());
+        }
+        let words = TfWords::new(
+            self.cpu.partition(),
+            self.cpu.bricks(optics),
+            optics,
+            &self.layout,
+        )?;
+        let bytes: &[u8] = bytemuck::cast_slice(&words.words);
+        let buffer = match self.tf.take() {
+            Some(old) if old.buffer.size() >= bytes.len() as u64 => old.buffer,
+            old => {
+                if let Some(old) = old {
+                    self.uploads.gpu_bytes -= old.buffer.size();
+                }
+                let size = (bytes.len() as u64).max(16).next_multiple_of(16);
+                self.uploads.gpu_bytes += size;
+                self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("transfer function"),
+                    size,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            }
+        };
+        self.ctx.queue.write_buffer(&buffer, 0, bytes);
+        self.tf = Some(TfState {
+            optics: optics.clone(),
+            words,
+            buffer,
+        });
+        Ok(())
+    }
+
     /// Allocate the output buffers of a `width` x `height` frame now rather than in the
     /// first frame of that size (so that a benchmark times frames, not allocations).
     pub fn reserve_output(&mut self, width: u32, height: u32) {
@@ -534,44 +623,25 @@ impl GpuRenderer {
             });
         }
 
-        // Per transfer function: rewrite only when it changed.
-        let tfw = TfWords::new(
-            self.cpu.partition(),
-            self.cpu.bricks(optics),
-            optics,
-            &self.layout,
-        )?;
-        let stale = match &self.tf {
-            Some((old, _)) => old != &tfw,
-            None => true,
+        self.prepare_tf(optics)?;
+        let Some(tf) = &self.tf else {
+            return Err(Self::gpu_err("render")("transfer function missing".into()));
         };
-        if stale {
-            let bytes: &[u8] = bytemuck::cast_slice(&tfw.words);
-            let reuse = matches!(&self.tf, Some((_, b)) if b.size() >= bytes.len() as u64);
-            if !reuse {
-                if let Some((_, b)) = &self.tf {
-                    self.uploads.gpu_bytes -= b.size();
-                }
-                let size = (bytes.len() as u64).max(16).next_multiple_of(16);
-                self.uploads.gpu_bytes += size;
-                let buf = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("transfer function"),
-                    size,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                self.tf = Some((tfw.clone(), buf));
-            }
-            if let Some((old, buf)) = &mut self.tf {
-                self.ctx.queue.write_buffer(buf, 0, bytes);
-                *old = tfw.clone();
-            }
-        }
-        let all = vec![true; self.layout.places.len()];
-        let needed = if opts.skip_empty { &tfw.needed } else { &all };
-        let primary = self.make_resident(optics, false, needed)?;
+        let needed = if opts.skip_empty {
+            tf.words.needed.clone()
+        } else {
+            vec![true; self.layout.places.len()]
+        };
+        let (table_lo, table_inv_span, macro_base, node_flag_base, table_len) = (
+            tf.words.table_lo,
+            tf.words.table_inv_span,
+            tf.words.macro_base,
+            tf.words.node_flag_base,
+            tf.words.table_len,
+        );
+        let primary = self.make_resident(optics, false, &needed)?;
         let second = match optics {
-            Optics::Physical(_) => Some(self.make_resident(optics, true, needed)?),
+            Optics::Physical(_) => Some(self.make_resident(optics, true, &needed)?),
             _ => None,
         };
         self.ensure_output(width, height);
@@ -616,13 +686,13 @@ impl GpuRenderer {
             skip: opts.skip_empty as u32,
             root: part.root(),
             block_base: self.layout.block_base,
-            table_lo: tfw.table_lo,
-            table_inv_span: tfw.table_inv_span,
+            table_lo,
+            table_inv_span,
             stop_below: (1.0 - opts.termination) as f32,
             shift: if centred { 0.5 } else { 0.0 },
-            macro_base: tfw.macro_base,
-            node_flag_base: tfw.node_flag_base,
-            table_len: tfw.table_len,
+            macro_base,
+            node_flag_base,
+            table_len,
             _pad: 0,
             emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
             extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
@@ -637,7 +707,7 @@ impl GpuRenderer {
 
         let set = &self.sets[primary];
         let second = second.map(|i| &self.sets[i]);
-        let (Some(out), Some((_, tf_buf))) = (&self.output, &self.tf) else {
+        let (Some(out), Some(tf)) = (&self.output, &self.tf) else {
             return Err(Error::Gpu {
                 during: "render",
                 reason: "buffers missing".into(),
@@ -662,7 +732,7 @@ impl GpuRenderer {
             },
             wgpu::BindGroupEntry {
                 binding: 4,
-                resource: tf_buf.as_entire_binding(),
+                resource: tf.buffer.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 5,
@@ -696,7 +766,14 @@ impl GpuRenderer {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("raycast"),
-                timestamp_writes: None,
+                timestamp_writes: self
+                    .timer
+                    .as_ref()
+                    .map(|t| wgpu::ComputePassTimestampWrites {
+                        query_set: &t.queries,
+                        beginning_of_pass_write_index: Some(0),
+                        end_of_pass_write_index: Some(1),
+                    }),
             });
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &bind, &[]);
@@ -704,10 +781,16 @@ impl GpuRenderer {
         }
         enc.copy_buffer_to_buffer(&out.pixels, 0, &out.read_pixels, 0, out.pixels.size());
         enc.copy_buffer_to_buffer(&out.stats, 0, &out.read_stats, 0, out.stats.size());
+        if let Some(t) = &self.timer {
+            enc.resolve_query_set(&t.queries, 0..2, &t.resolved, 0);
+            enc.copy_buffer_to_buffer(&t.resolved, 0, &t.read, 0, t.read.size());
+        }
         q.submit([enc.finish()]);
 
         let (tx, rx) = std::sync::mpsc::channel();
-        for b in [&out.read_pixels, &out.read_stats] {
+        let mut reads = vec![&out.read_pixels, &out.read_stats];
+        reads.extend(self.timer.as_ref().map(|t| &t.read));
+        for b in &reads {
             let tx = tx.clone();
             b.map_async(wgpu::MapMode::Read, .., move |r| {
                 let _ = tx.send(r);
@@ -716,7 +799,7 @@ impl GpuRenderer {
         device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| Self::gpu_err("render")(e.to_string()))?;
-        for _ in 0..2 {
+        for _ in 0..reads.len() {
             rx.recv()
                 .map_err(|e| Self::gpu_err("read back")(e.to_string()))?
                 .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
@@ -727,14 +810,9 @@ impl GpuRenderer {
                 .read_pixels
                 .get_mapped_range(..)
                 .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
-            let px: &[f32] = bytemuck::cast_slice(&view);
-            let mut radiance = Vec::with_capacity(n);
-            let mut transmittance = Vec::with_capacity(n);
-            for p in px[..6 * n].chunks_exact(6) {
-                radiance.push([p[0], p[1], p[2]]);
-                transmittance.push([p[3], p[4], p[5]]);
-            }
-            (radiance, transmittance)
+            let px: &[[f32; 3]] = bytemuck::try_cast_slice(&view[..24 * n])
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
+            (px[..n].to_vec(), px[n..].to_vec())
         };
         let mut stats = RenderStats::default();
         {
@@ -751,6 +829,23 @@ impl GpuRenderer {
         }
         out.read_pixels.unmap();
         out.read_stats.unmap();
+        self.kernel_seconds = match &self.timer {
+            Some(t) => {
+                let ticks = {
+                    let view = t
+                        .read
+                        .get_mapped_range(..)
+                        .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
+                    match bytemuck::try_cast_slice::<u8, u64>(&view) {
+                        Ok(&[begin, end, ..]) => end.checked_sub(begin),
+                        _ => None,
+                    }
+                };
+                t.read.unmap();
+                ticks.map(|d| d as f64 * t.period_ns * 1e-9)
+            }
+            None => None,
+        };
         stats.seconds = start.elapsed().as_secs_f64();
         Ok((
             Image::from_parts(width, height, radiance, transmittance),

@@ -441,6 +441,66 @@ fn bricks_upload_once_and_stay_across_frames() {
     assert!(gpu.uploads().gpu_bytes > gpu.uploads().bytes);
 }
 
+/// The per-transfer-function words are reused while the optics stay equal and rebuilt
+/// when they change, however little: two colormaps over the same (log) bricks that
+/// differ only in their opacity, rendered A, B, A on one renderer, each match the CPU.
+#[test]
+fn transfer_function_words_follow_the_optics() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let Some(mut gpu) = renderer(&h) else { return };
+    let a_tf = tfs()[1].1.clone();
+    let mut b_tf = a_tf.clone();
+    if let TransferFunction::Colormap(c) = &mut b_tf {
+        c.opacity_scale *= 3.0;
+    }
+    let (a, b) = (gpu.optics(&a_tf).unwrap(), gpu.optics(&b_tf).unwrap());
+    let cam = Camera::overview(h.geometry(), 40.0);
+    let opts = RenderOptions::default();
+    let mut images = Vec::new();
+    for optics in [&a, &b, &a, &a] {
+        let (g, _) = gpu.render(&cam, 32, 32, optics, &opts).unwrap();
+        let (c, _) = gpu.cpu().render(&cam, 32, 32, optics, &opts).unwrap();
+        let (rad, tr) = errors(&g, &c);
+        assert!(rad <= TOLERANCE && tr <= TOLERANCE, "{rad} {tr}");
+        images.push(g);
+    }
+    // Not vacuous: B's image is not A's.
+    let (rad, _) = errors(&images[1], &images[0]);
+    assert!(rad > 10.0 * TOLERANCE, "A and B render alike ({rad})");
+}
+
+/// Where the adapter writes timestamps, every frame reports the GPU time of its compute
+/// pass, which is part of the frame's wall time and grows with the pixels cast.
+#[test]
+fn frames_report_their_kernel_time() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let Some(mut gpu) = renderer(&h) else { return };
+    let optics = gpu.optics(&TransferFunction::Projection).unwrap();
+    let cam = Camera::overview(h.geometry(), 40.0);
+    let opts = RenderOptions::default();
+    assert_eq!(gpu.kernel_seconds(), None, "no frame yet");
+    let (_, small) = gpu.render(&cam, 8, 8, &optics, &opts).unwrap();
+    let k_small = gpu.kernel_seconds();
+    if !gpu.context().report.timestamp_query {
+        assert_eq!(k_small, None);
+        eprintln!("note: the adapter has no timestamp queries");
+        return;
+    }
+    let k_small = k_small.unwrap();
+    assert!(
+        k_small > 0.0 && k_small <= small.seconds,
+        "{k_small} of {}",
+        small.seconds
+    );
+    let (_, large) = gpu.render(&cam, 128, 128, &optics, &opts).unwrap();
+    let k_large = gpu.kernel_seconds().unwrap();
+    assert!(k_large <= large.seconds, "{k_large} of {}", large.seconds);
+    assert!(
+        k_large > 4.0 * k_small,
+        "256 times the pixels: {k_large} vs {k_small}"
+    );
+}
+
 /// A field split over several bindings renders as one, with either brick format.
 #[test]
 fn bricks_split_over_bindings_render_the_same() {

@@ -146,8 +146,15 @@ struct BenchRow {
     preset: &'static str,
     width: u32,
     height: u32,
+    /// Frames per second of `render`: host set-up, the compute pass, and reading the
+    /// image back into host memory.
     gpu_fps: f64,
     gpu_msamples_per_s: f64,
+    /// GPU time of the compute pass alone (timestamp queries), mean over the frames;
+    /// absent where the adapter has no timestamps.
+    gpu_kernel_ms: Option<f64>,
+    /// `1000 / gpu_kernel_ms`: the frame rate of a viewer that keeps the image on the GPU.
+    gpu_kernel_fps: Option<f64>,
     cpu_fps: f64,
     gpu_over_cpu: f64,
     upload_s: f64,
@@ -249,8 +256,13 @@ pub fn bench(
         gpu.render(&camera, 16, 16, &optics, &opts)?;
         for &(w, hgt) in &sizes {
             gpu.reserve_output(w, hgt);
-            let (g_img, g_s, g_samples) =
-                timed(frames, || Ok(gpu.render(&camera, w, hgt, &optics, &opts)?))?;
+            let mut kernel = Some(0.0);
+            let (g_img, g_s, g_samples) = timed(frames, || {
+                let frame = gpu.render(&camera, w, hgt, &optics, &opts)?;
+                kernel = kernel.zip(gpu.kernel_seconds()).map(|(a, b)| a + b);
+                Ok(frame)
+            })?;
+            let kernel_ms = kernel.map(|k| k * 1e3 / frames as f64);
             let (c_img, c_s, _) = timed(frames, || {
                 Ok(gpu.cpu().render(&camera, w, hgt, &optics, &opts)?)
             })?;
@@ -261,6 +273,8 @@ pub fn bench(
                 height: hgt,
                 gpu_fps: frames as f64 / g_s,
                 gpu_msamples_per_s: g_samples as f64 / g_s / 1e6,
+                gpu_kernel_ms: kernel_ms,
+                gpu_kernel_fps: kernel_ms.map(|k| 1e3 / k),
                 cpu_fps: frames as f64 / c_s,
                 gpu_over_cpu: c_s / g_s,
                 upload_s: up.seconds,
@@ -271,13 +285,18 @@ pub fn bench(
             };
             if !json {
                 println!(
-                    "{:<6} {:>4}x{:<4} | gpu {:>8} fps {:>8.2} Msamples/s | cpu {:>8} fps | gpu/cpu {:>5.2} | \
+                    "{:<6} {:>4}x{:<4} | gpu {:>8} fps {:>8.2} Msamples/s, kernel {} | cpu {:>8} fps | gpu/cpu {:>5.2} | \
                      upload {:.3} s ({:.1} MB) | GPU memory {:.1} MB (bricks {} {:.1} MB) | max error {:.1e}",
                     row.preset,
                     w,
                     hgt,
                     sig3(row.gpu_fps),
                     row.gpu_msamples_per_s,
+                    row.gpu_kernel_ms.map_or("n/a".into(), |k| format!(
+                        "{} ms ({} fps)",
+                        sig3(k),
+                        sig3(1e3 / k)
+                    )),
                     sig3(row.cpu_fps),
                     row.gpu_over_cpu,
                     row.upload_s,

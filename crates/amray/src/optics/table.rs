@@ -41,7 +41,7 @@ pub struct Sample {
 }
 
 /// A transfer function ready to evaluate.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Optics {
     /// ε = v, κ = 0.
     Projection,
@@ -53,7 +53,7 @@ pub enum Optics {
 }
 
 /// The colormap table and its mapping.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Table {
     space: ValueSpace,
     lo: f32,

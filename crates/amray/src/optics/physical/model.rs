@@ -72,7 +72,7 @@ pub fn rayleigh_weights(filters: [Filter; 3]) -> [f64; 3] {
 }
 
 /// [`PhysicalTf`] compiled: the colour table and the per-density coefficients.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PhysicalOptics {
     colours: ColourTable,
     /// `emission_scale / (ρ_ref L)`.

@@ -9,7 +9,7 @@ use crate::{Error, Result};
 
 /// Normalised fluxes of three filters over `log10 T`, linearly interpolated, clamped to
 /// the end entries outside the table's range.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ColourTable {
     filters: [Filter; 3],
     log10_range: [f64; 2],
