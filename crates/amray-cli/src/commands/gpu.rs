@@ -155,6 +155,8 @@ struct BenchRow {
     gpu_kernel_ms: Option<f64>,
     /// `1000 / gpu_kernel_ms`: the frame rate of a viewer that keeps the image on the GPU.
     gpu_kernel_fps: Option<f64>,
+    /// The fastest frame's compute pass (clocks ramping up slow the first frames).
+    gpu_kernel_ms_best: Option<f64>,
     cpu_fps: f64,
     gpu_over_cpu: f64,
     upload_s: f64,
@@ -256,10 +258,12 @@ pub fn bench(
         gpu.render(&camera, 16, 16, &optics, &opts)?;
         for &(w, hgt) in &sizes {
             gpu.reserve_output(w, hgt);
-            let mut kernel = Some(0.0);
+            let (mut kernel, mut best) = (Some(0.0), Some(f64::INFINITY));
             let (g_img, g_s, g_samples) = timed(frames, || {
                 let frame = gpu.render(&camera, w, hgt, &optics, &opts)?;
-                kernel = kernel.zip(gpu.kernel_seconds()).map(|(a, b)| a + b);
+                let k = gpu.kernel_seconds();
+                kernel = kernel.zip(k).map(|(a, b)| a + b);
+                best = best.zip(k).map(|(a, b)| a.min(b));
                 Ok(frame)
             })?;
             let kernel_ms = kernel.map(|k| k * 1e3 / frames as f64);
@@ -275,6 +279,7 @@ pub fn bench(
                 gpu_msamples_per_s: g_samples as f64 / g_s / 1e6,
                 gpu_kernel_ms: kernel_ms,
                 gpu_kernel_fps: kernel_ms.map(|k| 1e3 / k),
+                gpu_kernel_ms_best: best.map(|b| b * 1e3),
                 cpu_fps: frames as f64 / c_s,
                 gpu_over_cpu: c_s / g_s,
                 upload_s: up.seconds,
