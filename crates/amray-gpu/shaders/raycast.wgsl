@@ -32,6 +32,9 @@ alias real = f64;
 const STACK: u32 = 64u;
 // Replaced by the host: true for f16 bricks.
 const F16: bool = false;
+// Replaced by the host with the brick bindings the field uses (most fit one, and then
+// no load has to choose its binding).
+const CHUNKS: u32 = 4u;
 const MACRO_SHIFT: u32 = 3u;
 // Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
 const LEAF: u32 = 3u;
@@ -124,6 +127,9 @@ fn fr_vec3(i: u32) -> vec3<real> {
 }
 
 fn load(chunk: u32, i: u32) -> u32 {
+    if (CHUNKS == 1u) {
+        return data0[i];
+    }
     switch chunk {
         case 0u: { return data0[i]; }
         case 1u: { return data1[i]; }
@@ -133,6 +139,9 @@ fn load(chunk: u32, i: u32) -> u32 {
 }
 
 fn load_temp(chunk: u32, i: u32) -> u32 {
+    if (CHUNKS == 1u) {
+        return temp0[i];
+    }
     switch chunk {
         case 0u: { return temp0[i]; }
         case 1u: { return temp1[i]; }

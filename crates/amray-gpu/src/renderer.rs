@@ -255,6 +255,10 @@ impl GpuRenderer {
                 &format!("const STACK: u32 = {}u;", layout.depth.max(1)),
             )
             .replace(
+                "const CHUNKS: u32 = 4u;",
+                &format!("const CHUNKS: u32 = {}u;", layout.chunk_len.len()),
+            )
+            .replace(
                 "const F16: bool = false;",
                 &format!("const F16: bool = {};", layout.format == BrickFormat::F16),
             );
