@@ -35,6 +35,15 @@ const F16: bool = false;
 // Replaced by the host with the brick bindings the field uses (most fit one, and then
 // no load has to choose its binding).
 const CHUNKS: u32 = 4u;
+// Pipeline constants, one pipeline per combination, so that the sample loop holds only
+// the code its frame runs:
+// - OPTICS: 0 projection (ε = v, κ = 0), 1 colormap table (grey κ), 2 the physical
+//   model (density from `data*`, log10 T from `temp*`, colour table, per-channel κ);
+// - NEAREST: nearest sampling (cell-centred data), else trilinear;
+// - SKIP: prune invisible subtrees and skip invisible macrocells.
+override OPTICS: u32;
+override NEAREST: bool;
+override SKIP: bool;
 const MACRO_SHIFT: u32 = 3u;
 // Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
 const LEAF: u32 = 3u;
@@ -55,13 +64,6 @@ struct Params {
     width: u32,
     height: u32,
     perspective: u32,
-    // 1: nearest sampling (cell-centred data), 0: trilinear.
-    nearest: u32,
-    // 0: projection (ε = v, κ = 0), 1: colormap table (grey κ), 2: the physical model
-    // (density from `data*`, log10 T from `temp*`, colour table, per-channel κ).
-    optics: u32,
-    // 1: prune invisible subtrees and skip invisible macrocells.
-    skip: u32,
     root: u32,
     // First word of the block records in `words`.
     block_base: u32,
@@ -76,7 +78,6 @@ struct Params {
     node_flag_base: u32,
     // Entries in the table (at least 2).
     table_len: u32,
-    _pad: u32,
     // The physical model (`PhysicalOptics`): ε per unit density, κ per unit density per
     // channel, the density clamp, and the colour table's mapping (`ColourTable::mapping`).
     emission_per_density: f32,
@@ -216,7 +217,7 @@ fn lookup(v: f32) -> vec4<f32> {
 // The lowest sample a look-up at brick coordinate `c` reads (as `Reconstruct::corner`).
 fn corner(b: Brick, c: vec3<f32>) -> vec3<u32> {
     let max_c = vec3<f32>(b.dims - vec3<u32>(1u));
-    if (params.nearest == 1u) {
+    if (NEAREST) {
         return vec3<u32>(vec3<i32>(clamp(c + vec3<f32>(0.5), vec3<f32>(0.0), max_c)));
     }
     let lim = vec3<i32>(max(vec3<i32>(b.dims) - vec3<i32>(2), vec3<i32>(0)));
@@ -246,7 +247,7 @@ fn locate(b: Brick, c: vec3<f32>) -> At {
     at.offset = b.offset;
     let q = corner(b, c);
     at.base = q.x + sy * q.y + sz * q.z;
-    if (params.nearest == 1u) {
+    if (NEAREST) {
         at.ox = 0u;
         at.oy = 0u;
         at.oz = 0u;
@@ -277,7 +278,7 @@ fn fetch_raw(second: bool, at: At) -> f32 {
     let ch = at.chunk;
     let o = at.offset;
     let base = at.base;
-    if (params.nearest == 1u) {
+    if (NEAREST) {
         return load_field(second, ch, o, base);
     }
     let ox = at.ox;
@@ -346,11 +347,11 @@ fn colour_lookup(log10_t: f32) -> vec3<f32> {
 fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
     let at = locate(b, c);
     let v = fetch(false, b, at);
-    if (params.optics == 0u) {
+    if (OPTICS == 0u) {
         (*ray).radiance += (*ray).transmittance * v * dt;
         return;
     }
-    if (params.optics == 2u) {
+    if (OPTICS == 2u) {
         // NaN and negative densities count as 0.
         let rho = min(select(0.0, v, v > 0.0), params.density_limit);
         let colour = colour_lookup(fetch(true, b, at));
@@ -383,7 +384,7 @@ fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
 }
 
 fn invisible(b: Brick, q: vec3<u32>) -> bool {
-    if (params.skip == 0u) {
+    if (!SKIP) {
         return false;
     }
     let m = q >> vec3<u32>(MACRO_SHIFT);
@@ -427,7 +428,7 @@ fn march(
             0.0,
             1.0,
         );
-        if (params.optics == 2u) {
+        if (OPTICS == 2u) {
             b.decode.z = bitcast<f32>(load_word(true, b.chunk, b.offset));
             b.decode.w = bitcast<f32>(load_word(true, b.chunk, b.offset + 1u));
         }
@@ -507,7 +508,7 @@ fn clip(o: vec3<real>, d: vec3<real>, lo: vec3<real>, hi: vec3<real>, out_t: ptr
 }
 
 fn pruned(node: u32) -> bool {
-    return params.skip == 1u && tf[params.node_flag_base + node] != 0u;
+    return SKIP && tf[params.node_flag_base + node] != 0u;
 }
 
 // `Partition::traverse_pruned` over t in [0, inf), marching every visited block.

@@ -36,9 +36,6 @@ struct Params {
     width: u32,
     height: u32,
     perspective: u32,
-    nearest: u32,
-    optics: u32,
-    skip: u32,
     root: u32,
     block_base: u32,
     table_lo: f32,
@@ -48,7 +45,6 @@ struct Params {
     macro_base: u32,
     node_flag_base: u32,
     table_len: u32,
-    _pad: u32,
     emission_per_density: f32,
     extinction: [f32; 3],
     density_limit: f32,
@@ -104,6 +100,15 @@ struct TfState {
     buffer: wgpu::Buffer,
 }
 
+/// The shader's pipeline constants: what a frame's sample loop does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Variant {
+    /// 0 projection, 1 colormap table, 2 the physical model.
+    optics: u32,
+    nearest: bool,
+    skip: bool,
+}
+
 /// GPU timestamps around the frame's compute pass, resolved and read back with the image.
 struct KernelTimer {
     queries: wgpu::QuerySet,
@@ -129,7 +134,10 @@ pub struct GpuRenderer {
     ctx: GpuContext,
     layout: Layout,
     f64: bool,
-    pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    /// Pipelines compiled so far, one per [`Variant`].
+    pipelines: Vec<(Variant, wgpu::ComputePipeline)>,
     bind_layout: wgpu::BindGroupLayout,
     frame: wgpu::Buffer,
     params: wgpu::Buffer,
@@ -284,14 +292,6 @@ impl GpuRenderer {
             bind_group_layouts: &[Some(&bind_layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("amray raycast"),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
 
         let mut gpu_bytes = 0u64;
         let mut buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -342,7 +342,9 @@ impl GpuRenderer {
             ctx,
             layout,
             f64,
-            pipeline,
+            module,
+            pipeline_layout,
+            pipelines: Vec::new(),
             bind_layout,
             frame,
             params,
@@ -509,6 +511,36 @@ impl GpuRenderer {
             })?;
         self.uploads.seconds += start.elapsed().as_secs_f64();
         Ok(slot)
+    }
+
+    /// The index in `pipelines` of `variant`'s, compiled the first time a frame needs it.
+    fn pipeline(&mut self, variant: Variant) -> usize {
+        match self.pipelines.iter().position(|(v, _)| *v == variant) {
+            Some(i) => i,
+            None => {
+                let constants = [
+                    ("OPTICS", variant.optics as f64),
+                    ("NEAREST", variant.nearest as u32 as f64),
+                    ("SKIP", variant.skip as u32 as f64),
+                ];
+                let p = self
+                    .ctx
+                    .device
+                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("amray raycast"),
+                        layout: Some(&self.pipeline_layout),
+                        module: &self.module,
+                        entry_point: Some("main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    });
+                self.pipelines.push((variant, p));
+                self.pipelines.len() - 1
+            }
+        }
     }
 
     /// Compile and upload the per-transfer-function words of `optics`, unless the last
@@ -681,13 +713,6 @@ impl GpuRenderer {
             width,
             height,
             perspective: frame.is_perspective() as u32,
-            nearest: (opts.interpolation == Interpolation::Nearest && centred) as u32,
-            optics: match optics {
-                Optics::Projection => 0,
-                Optics::Table(_) => 1,
-                _ => 2,
-            },
-            skip: opts.skip_empty as u32,
             root: part.root(),
             block_base: self.layout.block_base,
             table_lo,
@@ -697,7 +722,6 @@ impl GpuRenderer {
             macro_base,
             node_flag_base,
             table_len,
-            _pad: 0,
             emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
             extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
             density_limit: phys.map_or(0.0, |p| p.density_limit()),
@@ -705,6 +729,15 @@ impl GpuRenderer {
             colour_inv_step: colour.1,
             colour_last: colour.2,
         };
+        let pipeline = self.pipeline(Variant {
+            optics: match optics {
+                Optics::Projection => 0,
+                Optics::Table(_) => 1,
+                Optics::Physical(_) => 2,
+            },
+            nearest: opts.interpolation == Interpolation::Nearest && centred,
+            skip: opts.skip_empty,
+        });
         let q = &self.ctx.queue;
         q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -779,7 +812,7 @@ impl GpuRenderer {
                         end_of_pass_write_index: Some(1),
                     }),
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(&self.pipelines[pipeline].1);
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
@@ -855,5 +888,62 @@ impl GpuRenderer {
             Image::from_parts(width, height, radiance, transmittance),
             stats,
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+    use std::mem::{offset_of, size_of};
+
+    /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
+    /// spells the extinction array as three scalars).
+    #[test]
+    fn shader_params_match_the_host_struct() {
+        let source = include_str!("../shaders/raycast.wgsl");
+        let module = naga::front::wgsl::parse_str(source).expect("the shader parses");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, t)| match (&t.name, &t.inner) {
+                (Some(n), naga::TypeInner::Struct { members, span }) if n == "Params" => {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .expect("the shader declares Params");
+        let shader: Vec<(String, usize)> = members
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+            .collect();
+        let ext = offset_of!(Params, extinction);
+        let host = [
+            ("width", offset_of!(Params, width)),
+            ("height", offset_of!(Params, height)),
+            ("perspective", offset_of!(Params, perspective)),
+            ("root", offset_of!(Params, root)),
+            ("block_base", offset_of!(Params, block_base)),
+            ("table_lo", offset_of!(Params, table_lo)),
+            ("table_inv_span", offset_of!(Params, table_inv_span)),
+            ("stop_below", offset_of!(Params, stop_below)),
+            ("shift", offset_of!(Params, shift)),
+            ("macro_base", offset_of!(Params, macro_base)),
+            ("node_flag_base", offset_of!(Params, node_flag_base)),
+            ("table_len", offset_of!(Params, table_len)),
+            (
+                "emission_per_density",
+                offset_of!(Params, emission_per_density),
+            ),
+            ("extinction_r", ext),
+            ("extinction_g", ext + 4),
+            ("extinction_b", ext + 8),
+            ("density_limit", offset_of!(Params, density_limit)),
+            ("colour_lo", offset_of!(Params, colour_lo)),
+            ("colour_inv_step", offset_of!(Params, colour_inv_step)),
+            ("colour_last", offset_of!(Params, colour_last)),
+        ];
+        let host: Vec<(String, usize)> = host.iter().map(|&(n, o)| (n.to_string(), o)).collect();
+        assert_eq!(shader, host);
+        assert_eq!(span as usize, size_of::<Params>());
     }
 }
