@@ -10,6 +10,10 @@
 //! filtering works in reduced (often 8-bit) interpolation weights, R32Float is not
 //! filterable everywhere, and packing thousands of odd-sized bricks into a 3D atlas adds
 //! a bin-packing problem. Buffers also split naturally at the binding-size limit.
+//! The optics tables (colormap, the physical model's colour table) are words in a
+//! buffer too, not 1D textures, for the same reason: the shader interpolates between
+//! entries exactly as `Table::lookup` and `ColourTable::lookup` do. No format here needs
+//! `FLOAT32_FILTERABLE`, so no adapter needs a fallback for it.
 
 use amray::brick::Bricks;
 use amray::optics::Optics;
