@@ -6,7 +6,11 @@
 //! A movie is a camera path (`--orbit DEGREES` about the look-at point and up vector, or
 //! `--from A.toml --to B.toml`) times the series: numbered PNG frames in a directory,
 //! each written atomically, so that a rerun keeps the frames already on disk and renders
-//! only the rest; then an MP4 when `ffmpeg` is on the PATH.
+//! only the rest; then an MP4 when `ffmpeg` is on the PATH. `movie.toml` beside the
+//! frames records what they depend on (`record`), and a rerun with other settings into
+//! the same directory is refused rather than mixing frames.
+
+mod record;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -21,6 +25,7 @@ use amray::image::{ImageFormat, ToneMap, to_rgb8, write_image};
 use amray::optics::{TransferFunction, ValueSpace};
 use amray::scene::{DataSource, Scene};
 
+use self::record::{MovieRecord, PathRecord};
 use super::gpu::AnyRenderer;
 use super::optics::{register_font, write_rgb_png};
 use super::render::{self, RenderArgs};
@@ -377,6 +382,11 @@ impl CameraPath {
     }
 }
 
+/// The file name of frame `i`.
+fn frame_name(i: u32) -> String {
+    format!("frame_{i:04}.png")
+}
+
 /// Remove temporary files an interrupted run left in the frame directory (atomic
 /// writes name them `.frame_NNNN.png.tmp-PID`), returning how many.
 fn remove_stale_temps(dir: &Path) -> Result<usize> {
@@ -464,6 +474,18 @@ pub fn run(args: &MovieArgs) -> Result<()> {
     if stale > 0 {
         println!("removed {stale} temporary files of an interrupted run");
     }
+    let record = MovieRecord {
+        frames: args.frames,
+        label_time: r.label_time,
+        path: match &path {
+            CameraPath::Orbit { degrees, .. } => PathRecord::Orbit { degrees: *degrees },
+            CameraPath::Between { b, .. } => PathRecord::To { camera: *b },
+        },
+        outputs: outputs.iter().flatten().map(|o| &o.source).collect(),
+        scene: &scene,
+    };
+    let has_frames = (0..args.frames).any(|i| dir.join(frame_name(i)).is_file());
+    record.claim(dir, has_frames)?;
     if r.label_time {
         register_font()?;
     }
@@ -488,7 +510,7 @@ pub fn run(args: &MovieArgs) -> Result<()> {
         for o in outputs.iter_mut().take(k) {
             o.take();
         }
-        let frame = dir.join(format!("frame_{i:04}.png"));
+        let frame = dir.join(frame_name(i));
         if frame.is_file() {
             reused += 1;
         } else {

@@ -32,7 +32,11 @@ fn others(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !(n.starts_with("frame_") && n.ends_with(".png")) && n != "movie.mp4")
+        .filter(|n| {
+            !(n.starts_with("frame_") && n.ends_with(".png"))
+                && n != "movie.mp4"
+                && n != "movie.toml"
+        })
         .collect()
 }
 
@@ -73,6 +77,45 @@ fn orbit_movie_of_the_series_writes_every_frame() {
         "{stdout}"
     );
     assert!(others(&out).is_empty(), "{:?}", others(&out));
+}
+
+/// A rerun into the same directory with other settings is refused, naming what differs,
+/// and leaves the frames as they were; the same settings reuse them.
+#[test]
+fn movie_with_other_settings_does_not_mix_its_frames_with_earlier_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let out_s = out.to_str().unwrap();
+    let args = |degrees: &'static str, width: &'static str| {
+        vec![
+            "movie", "--synth", "data1", "--orbit", degrees, "--frames", "3", "--width", width,
+            "-o", out_s,
+        ]
+    };
+    amray_ok(&args("90", "32"));
+    assert!(out.join("movie.toml").is_file());
+    let before: Vec<Vec<u8>> = frames(&out)
+        .iter()
+        .map(|p| std::fs::read(p).unwrap())
+        .collect();
+    assert_eq!(before.len(), 3);
+    for (changed, a) in [
+        ("path.orbit.degrees", args("45", "32")),
+        ("scene.image.width", args("90", "40")),
+    ] {
+        let o = amray(&a);
+        assert!(!o.status.success());
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(stderr.contains("holds frames of another movie"), "{stderr}");
+        assert!(stderr.contains(changed), "{stderr}");
+        let after: Vec<Vec<u8>> = frames(&out)
+            .iter()
+            .map(|p| std::fs::read(p).unwrap())
+            .collect();
+        assert_eq!(after, before, "frames changed");
+    }
+    let stdout = amray_ok(&args("90", "32"));
+    assert!(stdout.contains("0 rendered, 3 reused"), "{stdout}");
 }
 
 #[test]
