@@ -4,14 +4,16 @@
 #
 #   .devbin/amray            the CLI, stripped
 #   .devbin/gpu_matches_cpu  the GPU test suite (crates/amray-gpu/tests), stripped
+#   .devbin/gpu_sweep        workgroup shape x ray set-up x brick format on data3
 #   .gl/*.deb                the Vulkan/EGL loaders (the device README's recipe)
 #
 # Both folders are git-ignored; the device call carries them:
-#   run(command="bash bench/device/run.sh", carry=[".devbin", ".gl"], timeout_s=540)
+#   run(command="bash bench/device/run.sh", carry=[".devbin", ".gl"], timeout_s=590)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
 cargo build --release -p amray-cli
+cargo build --release -p amray-gpu --example gpu_sweep
 # The test binary's path has a hash in it: ask cargo for it.
 test_bin=$(cargo test --release -p amray-gpu --test gpu_matches_cpu --no-run --message-format=json 2>/dev/null |
   python3 -c 'import json,sys
@@ -25,7 +27,8 @@ rm -rf .devbin
 mkdir -p .devbin
 cp target/release/amray .devbin/amray
 cp "$test_bin" .devbin/gpu_matches_cpu
-strip .devbin/amray .devbin/gpu_matches_cpu
+cp target/release/examples/gpu_sweep .devbin/gpu_sweep
+strip .devbin/amray .devbin/gpu_matches_cpu .devbin/gpu_sweep
 git rev-parse --short HEAD >.devbin/commit
 git diff --quiet HEAD || echo "+ uncommitted changes" >>.devbin/commit
 

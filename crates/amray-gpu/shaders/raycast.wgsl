@@ -32,6 +32,9 @@ alias real = f64;
 const STACK: u32 = 64u;
 // Replaced by the host: true for f16 bricks.
 const F16: bool = false;
+// Replaced by the host: the workgroup's edges in pixels (`GpuOptions::workgroup`).
+const WG_X: u32 = 8u;
+const WG_Y: u32 = 8u;
 // Replaced by the host with the brick bindings the field uses (most fit one, and then
 // no load has to choose its binding).
 const CHUNKS: u32 = 4u;
@@ -614,7 +617,7 @@ fn camera_ray(px: u32, py: u32, o_out: ptr<function, vec3<real>>, d_out: ptr<fun
     *d_out = fwd;
 }
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(WG_X, WG_Y, 1)
 fn main(
     @builtin(global_invocation_id) gid: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,

@@ -24,8 +24,6 @@ use crate::context::GpuContext;
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
 use crate::{BrickFormat, Error, Result};
 
-/// Workgroup edge in pixels (the shader's `@workgroup_size(8, 8)`).
-const WG: u32 = 8;
 /// Reals in the per-frame uniform (`FrameReals` in the shader).
 const FRAME_REALS: usize = 160;
 
@@ -65,6 +63,9 @@ pub struct GpuOptions {
     /// How brick samples are stored: f32 (the default, exact) or f16 (half the memory,
     /// within the bound stated on [`BrickFormat`]).
     pub bricks: BrickFormat,
+    /// Workgroup edges in pixels, x and y; `None`: 8 × 8. Images do not depend on it
+    /// (every pixel is cast alone); speed does, differently per GPU.
+    pub workgroup: Option<[u32; 2]>,
 }
 
 /// What the renderer has moved to the GPU so far.
@@ -133,6 +134,8 @@ pub struct GpuRenderer {
     cpu: CpuRenderer,
     ctx: GpuContext,
     layout: Layout,
+    /// Workgroup edges in pixels.
+    wg: [u32; 2],
     f64: bool,
     module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
@@ -246,6 +249,23 @@ impl GpuRenderer {
             binding_bytes,
             &adapter,
         )?;
+        let wg = options.workgroup.unwrap_or([8, 8]);
+        let wg_limits = [
+            limits.max_compute_workgroup_size_x,
+            limits.max_compute_workgroup_size_y,
+        ];
+        let invocations = wg[0] as u64 * wg[1] as u64;
+        if wg.contains(&0)
+            || wg[0] > wg_limits[0]
+            || wg[1] > wg_limits[1]
+            || invocations > limits.max_compute_invocations_per_workgroup as u64
+        {
+            return Err(Error::Unsupported {
+                what: "workgroup size (invocations; each edge at most the adapter's)",
+                have: invocations,
+                max: limits.max_compute_invocations_per_workgroup as u64,
+            });
+        }
         let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64) && !options.f32_setup;
         let device = &ctx.device;
 
@@ -261,6 +281,14 @@ impl GpuRenderer {
             .replace(
                 "const STACK: u32 = 64u;",
                 &format!("const STACK: u32 = {}u;", layout.depth.max(1)),
+            )
+            .replace(
+                "const WG_X: u32 = 8u;",
+                &format!("const WG_X: u32 = {}u;", wg[0]),
+            )
+            .replace(
+                "const WG_Y: u32 = 8u;",
+                &format!("const WG_Y: u32 = {}u;", wg[1]),
             )
             .replace(
                 "const CHUNKS: u32 = 4u;",
@@ -341,6 +369,7 @@ impl GpuRenderer {
             cpu,
             ctx,
             layout,
+            wg,
             f64,
             module,
             pipeline_layout,
@@ -597,8 +626,8 @@ impl GpuRenderer {
         }
         let device = &self.ctx.device;
         let px = (width as u64 * height as u64 * 24).next_multiple_of(16);
-        let groups =
-            (width.div_ceil(WG) as u64 * height.div_ceil(WG) as u64 * 8).next_multiple_of(16);
+        let groups = (width.div_ceil(self.wg[0]) as u64 * height.div_ceil(self.wg[1]) as u64 * 8)
+            .next_multiple_of(16);
         let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -635,12 +664,12 @@ impl GpuRenderer {
         let frame = camera.frame(width, height)?;
         let limits = self.ctx.device.limits();
         let max_groups = limits.max_compute_workgroups_per_dimension as u64;
-        let groups = [width.div_ceil(WG), height.div_ceil(WG)];
+        let groups = [width.div_ceil(self.wg[0]), height.div_ceil(self.wg[1])];
         if groups.iter().any(|&g| g as u64 > max_groups) {
             return Err(Error::Unsupported {
                 what: "image edge in pixels",
                 have: width.max(height) as u64,
-                max: max_groups * WG as u64,
+                max: max_groups * self.wg[0].min(self.wg[1]) as u64,
             });
         }
         let px_bytes = width as u64 * height as u64 * 24;

@@ -501,6 +501,47 @@ fn frames_report_their_kernel_time() {
     );
 }
 
+/// The workgroup shape changes nothing in the image (pixels are cast alone) nor in the
+/// sample counts; a shape beyond the adapter's limits is a typed error.
+#[test]
+fn workgroup_shape_does_not_change_the_image() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let cam = Camera::overview(h.geometry(), 40.0);
+    let opts = RenderOptions::default();
+    let tf = tfs()[1].1.clone();
+    let mut frames = Vec::new();
+    for workgroup in [None, Some([16, 4]), Some([5, 3])] {
+        let Some(ctx) = context() else { return };
+        let cpu = CpuRenderer::new(&h, "density").unwrap();
+        let options = GpuOptions {
+            workgroup,
+            ..GpuOptions::default()
+        };
+        let mut gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
+        let optics = gpu.optics(&tf).unwrap();
+        let (img, stats) = gpu.render(&cam, 37, 29, &optics, &opts).unwrap();
+        frames.push((
+            img.radiance().to_vec(),
+            img.transmittance().to_vec(),
+            stats.samples,
+        ));
+    }
+    assert!(frames[0].2 > 0);
+    assert!(
+        frames.iter().all(|f| f == &frames[0]),
+        "images differ by workgroup"
+    );
+    let Some(ctx) = context() else { return };
+    let too_wide = ctx.device.limits().max_compute_workgroup_size_x + 1;
+    let cpu = CpuRenderer::new(&h, "density").unwrap();
+    let options = GpuOptions {
+        workgroup: Some([too_wide, 1]),
+        ..GpuOptions::default()
+    };
+    let err = GpuRenderer::with_options(ctx, cpu, options).unwrap_err();
+    assert!(matches!(err, Error::Unsupported { .. }), "{err}");
+}
+
 /// A field split over several bindings renders as one, with either brick format.
 #[test]
 fn bricks_split_over_bindings_render_the_same() {
