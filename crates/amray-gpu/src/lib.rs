@@ -25,6 +25,8 @@ mod error;
 mod format;
 mod layout;
 mod renderer;
+mod shader;
+mod timer;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};

@@ -22,34 +22,12 @@ use amray::{Centering, Hierarchy, Image};
 
 use crate::context::GpuContext;
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
+use crate::shader::{Params, Pipelines, STORAGE_BINDINGS, Specialisation, Variant};
+use crate::timer::KernelTimer;
 use crate::{BrickFormat, Error, Result};
 
 /// Reals in the per-frame uniform (`FrameReals` in the shader).
 const FRAME_REALS: usize = 160;
-
-/// The shader's `Params` uniform.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-struct Params {
-    width: u32,
-    height: u32,
-    perspective: u32,
-    root: u32,
-    block_base: u32,
-    table_lo: f32,
-    table_inv_span: f32,
-    stop_below: f32,
-    shift: f32,
-    macro_base: u32,
-    node_flag_base: u32,
-    table_len: u32,
-    emission_per_density: f32,
-    extinction: [f32; 3],
-    density_limit: f32,
-    colour_lo: f32,
-    colour_inv_step: f32,
-    colour_last: f32,
-}
 
 /// Choices made when the renderer is created.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -101,24 +79,6 @@ struct TfState {
     buffer: wgpu::Buffer,
 }
 
-/// The shader's pipeline constants: what a frame's sample loop does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Variant {
-    /// 0 projection, 1 colormap table, 2 the physical model.
-    optics: u32,
-    nearest: bool,
-    skip: bool,
-}
-
-/// GPU timestamps around the frame's compute pass, resolved and read back with the image.
-struct KernelTimer {
-    queries: wgpu::QuerySet,
-    resolved: wgpu::Buffer,
-    read: wgpu::Buffer,
-    /// Nanoseconds per timestamp tick.
-    period_ns: f64,
-}
-
 /// Per-size output buffers.
 struct Output {
     width: u32,
@@ -137,11 +97,7 @@ pub struct GpuRenderer {
     /// Workgroup edges in pixels.
     wg: [u32; 2],
     f64: bool,
-    module: wgpu::ShaderModule,
-    pipeline_layout: wgpu::PipelineLayout,
-    /// Pipelines compiled so far, one per [`Variant`].
-    pipelines: Vec<(Variant, wgpu::ComputePipeline)>,
-    bind_layout: wgpu::BindGroupLayout,
+    pipelines: Pipelines,
     frame: wgpu::Buffer,
     params: wgpu::Buffer,
     planes: wgpu::Buffer,
@@ -170,32 +126,6 @@ impl std::fmt::Debug for GpuRenderer {
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 /// Reals as the shader's `real` type: f64 bytes or f32 bytes.
 fn real_bytes(values: &[f64], f64: bool) -> Vec<u8> {
     if f64 {
@@ -205,10 +135,6 @@ fn real_bytes(values: &[f64], f64: bool) -> Vec<u8> {
         bytemuck::cast_slice(&v).to_vec()
     }
 }
-
-/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
-/// bindings of the primary field and four of the second one).
-const STORAGE_BINDINGS: u32 = 5 + 2 * BRICK_BINDINGS;
 
 impl GpuRenderer {
     /// Build the partition and bricks of field `field` of `h` (as [`CpuRenderer::new`])
@@ -269,57 +195,16 @@ impl GpuRenderer {
         let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64) && !options.f32_setup;
         let device = &ctx.device;
 
-        let source = include_str!("../shaders/raycast.wgsl")
-            .replace(
-                "alias real = f64;",
-                if f64 {
-                    "alias real = f64;"
-                } else {
-                    "alias real = f32;"
-                },
-            )
-            .replace(
-                "const STACK: u32 = 64u;",
-                &format!("const STACK: u32 = {}u;", layout.depth.max(1)),
-            )
-            .replace(
-                "const WG_X: u32 = 8u;",
-                &format!("const WG_X: u32 = {}u;", wg[0]),
-            )
-            .replace(
-                "const WG_Y: u32 = 8u;",
-                &format!("const WG_Y: u32 = {}u;", wg[1]),
-            )
-            .replace(
-                "const CHUNKS: u32 = 4u;",
-                &format!("const CHUNKS: u32 = {}u;", layout.chunk_len.len()),
-            )
-            .replace(
-                "const F16: bool = false;",
-                &format!("const F16: bool = {};", layout.format == BrickFormat::F16),
-            );
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("amray raycast"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let mut entries = vec![uniform_entry(0), uniform_entry(1)];
-        entries.extend([
-            storage_entry(2, true),
-            storage_entry(3, true),
-            storage_entry(4, true),
-            storage_entry(5, false),
-            storage_entry(6, false),
-        ]);
-        entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
-        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("amray raycast"),
-            entries: &entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("amray raycast"),
-            bind_group_layouts: &[Some(&bind_layout)],
-            immediate_size: 0,
-        });
+        let pipelines = Pipelines::new(
+            device,
+            &Specialisation {
+                f64,
+                stack: layout.depth,
+                workgroup: wg,
+                chunks: layout.chunk_len.len(),
+                format: layout.format,
+            },
+        );
 
         let mut gpu_bytes = 0u64;
         let mut buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -344,37 +229,15 @@ impl GpuRenderer {
             .write_buffer(&planes, 0, &real_bytes(&layout.planes, f64));
         ctx.queue
             .write_buffer(&words, 0, bytemuck::cast_slice(&layout.words));
-        let timer = device
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-            .then(|| KernelTimer {
-                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("kernel time"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: 2,
-                }),
-                resolved: buffer(
-                    "kernel time",
-                    2 * wgpu::QUERY_SIZE as u64,
-                    wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                ),
-                read: buffer(
-                    "read kernel time",
-                    2 * wgpu::QUERY_SIZE as u64,
-                    wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                ),
-                period_ns: ctx.queue.get_timestamp_period() as f64,
-            });
+        let timer = KernelTimer::new(device, &ctx.queue);
+        gpu_bytes += timer.as_ref().map_or(0, KernelTimer::gpu_bytes);
         Ok(GpuRenderer {
             cpu,
             ctx,
             layout,
             wg,
             f64,
-            module,
-            pipeline_layout,
-            pipelines: Vec::new(),
-            bind_layout,
+            pipelines,
             frame,
             params,
             planes,
@@ -542,36 +405,6 @@ impl GpuRenderer {
         Ok(slot)
     }
 
-    /// The index in `pipelines` of `variant`'s, compiled the first time a frame needs it.
-    fn pipeline(&mut self, variant: Variant) -> usize {
-        match self.pipelines.iter().position(|(v, _)| *v == variant) {
-            Some(i) => i,
-            None => {
-                let constants = [
-                    ("OPTICS", variant.optics as f64),
-                    ("NEAREST", variant.nearest as u32 as f64),
-                    ("SKIP", variant.skip as u32 as f64),
-                ];
-                let p = self
-                    .ctx
-                    .device
-                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some("amray raycast"),
-                        layout: Some(&self.pipeline_layout),
-                        module: &self.module,
-                        entry_point: Some("main"),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
-                            ..Default::default()
-                        },
-                        cache: None,
-                    });
-                self.pipelines.push((variant, p));
-                self.pipelines.len() - 1
-            }
-        }
-    }
-
     /// Compile and upload the per-transfer-function words of `optics`, unless the last
     /// frame's optics were equal; the buffer is replaced only when it is too small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<()> {
@@ -665,12 +498,20 @@ impl GpuRenderer {
         let limits = self.ctx.device.limits();
         let max_groups = limits.max_compute_workgroups_per_dimension as u64;
         let groups = [width.div_ceil(self.wg[0]), height.div_ceil(self.wg[1])];
-        if groups.iter().any(|&g| g as u64 > max_groups) {
-            return Err(Error::Unsupported {
-                what: "image edge in pixels",
-                have: width.max(height) as u64,
-                max: max_groups * self.wg[0].min(self.wg[1]) as u64,
-            });
+        for (edge, (what, pixels)) in [
+            ("image width in pixels", width),
+            ("image height in pixels", height),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if groups[edge] as u64 > max_groups {
+                return Err(Error::Unsupported {
+                    what,
+                    have: pixels as u64,
+                    max: max_groups * self.wg[edge] as u64,
+                });
+            }
         }
         let px_bytes = width as u64 * height as u64 * 24;
         if px_bytes
@@ -758,7 +599,7 @@ impl GpuRenderer {
             colour_inv_step: colour.1,
             colour_last: colour.2,
         };
-        let pipeline = self.pipeline(Variant {
+        let variant = Variant {
             optics: match optics {
                 Optics::Projection => 0,
                 Optics::Table(_) => 1,
@@ -766,7 +607,9 @@ impl GpuRenderer {
             },
             nearest: opts.interpolation == Interpolation::Nearest && centred,
             skip: opts.skip_empty,
-        });
+        };
+        // Compiled before the pass borrows the renderer's buffers.
+        self.pipelines.get(&self.ctx.device, variant);
         let q = &self.ctx.queue;
         q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -823,7 +666,7 @@ impl GpuRenderer {
         let device = &self.ctx.device;
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("amray raycast"),
-            layout: &self.bind_layout,
+            layout: &self.pipelines.bind_layout,
             entries: &entries,
         });
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -832,30 +675,22 @@ impl GpuRenderer {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("raycast"),
-                timestamp_writes: self
-                    .timer
-                    .as_ref()
-                    .map(|t| wgpu::ComputePassTimestampWrites {
-                        query_set: &t.queries,
-                        beginning_of_pass_write_index: Some(0),
-                        end_of_pass_write_index: Some(1),
-                    }),
+                timestamp_writes: self.timer.as_ref().map(KernelTimer::pass_writes),
             });
-            pass.set_pipeline(&self.pipelines[pipeline].1);
+            pass.set_pipeline(self.pipelines.get(device, variant));
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
         enc.copy_buffer_to_buffer(&out.pixels, 0, &out.read_pixels, 0, out.pixels.size());
         enc.copy_buffer_to_buffer(&out.stats, 0, &out.read_stats, 0, out.stats.size());
         if let Some(t) = &self.timer {
-            enc.resolve_query_set(&t.queries, 0..2, &t.resolved, 0);
-            enc.copy_buffer_to_buffer(&t.resolved, 0, &t.read, 0, t.read.size());
+            t.resolve(&mut enc);
         }
         q.submit([enc.finish()]);
 
         let (tx, rx) = std::sync::mpsc::channel();
         let mut reads = vec![&out.read_pixels, &out.read_stats];
-        reads.extend(self.timer.as_ref().map(|t| &t.read));
+        reads.extend(self.timer.as_ref().map(KernelTimer::read_buffer));
         for b in &reads {
             let tx = tx.clone();
             b.map_async(wgpu::MapMode::Read, .., move |r| {
@@ -896,20 +731,9 @@ impl GpuRenderer {
         out.read_pixels.unmap();
         out.read_stats.unmap();
         self.kernel_seconds = match &self.timer {
-            Some(t) => {
-                let ticks = {
-                    let view = t
-                        .read
-                        .get_mapped_range(..)
-                        .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
-                    match bytemuck::try_cast_slice::<u8, u64>(&view) {
-                        Ok(&[begin, end, ..]) => end.checked_sub(begin),
-                        _ => None,
-                    }
-                };
-                t.read.unmap();
-                ticks.map(|d| d as f64 * t.period_ns * 1e-9)
-            }
+            Some(t) => t
+                .seconds()
+                .map_err(|e| Self::gpu_err("read back")(e.to_string()))?,
             None => None,
         };
         stats.seconds = start.elapsed().as_secs_f64();
@@ -917,62 +741,5 @@ impl GpuRenderer {
             Image::from_parts(width, height, radiance, transmittance),
             stats,
         ))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::Params;
-    use std::mem::{offset_of, size_of};
-
-    /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
-    /// spells the extinction array as three scalars).
-    #[test]
-    fn shader_params_match_the_host_struct() {
-        let source = include_str!("../shaders/raycast.wgsl");
-        let module = naga::front::wgsl::parse_str(source).expect("the shader parses");
-        let (members, span) = module
-            .types
-            .iter()
-            .find_map(|(_, t)| match (&t.name, &t.inner) {
-                (Some(n), naga::TypeInner::Struct { members, span }) if n == "Params" => {
-                    Some((members.clone(), *span))
-                }
-                _ => None,
-            })
-            .expect("the shader declares Params");
-        let shader: Vec<(String, usize)> = members
-            .iter()
-            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
-            .collect();
-        let ext = offset_of!(Params, extinction);
-        let host = [
-            ("width", offset_of!(Params, width)),
-            ("height", offset_of!(Params, height)),
-            ("perspective", offset_of!(Params, perspective)),
-            ("root", offset_of!(Params, root)),
-            ("block_base", offset_of!(Params, block_base)),
-            ("table_lo", offset_of!(Params, table_lo)),
-            ("table_inv_span", offset_of!(Params, table_inv_span)),
-            ("stop_below", offset_of!(Params, stop_below)),
-            ("shift", offset_of!(Params, shift)),
-            ("macro_base", offset_of!(Params, macro_base)),
-            ("node_flag_base", offset_of!(Params, node_flag_base)),
-            ("table_len", offset_of!(Params, table_len)),
-            (
-                "emission_per_density",
-                offset_of!(Params, emission_per_density),
-            ),
-            ("extinction_r", ext),
-            ("extinction_g", ext + 4),
-            ("extinction_b", ext + 8),
-            ("density_limit", offset_of!(Params, density_limit)),
-            ("colour_lo", offset_of!(Params, colour_lo)),
-            ("colour_inv_step", offset_of!(Params, colour_inv_step)),
-            ("colour_last", offset_of!(Params, colour_last)),
-        ];
-        let host: Vec<(String, usize)> = host.iter().map(|&(n, o)| (n.to_string(), o)).collect();
-        assert_eq!(shader, host);
-        assert_eq!(span as usize, size_of::<Params>());
     }
 }

@@ -1,0 +1,252 @@
+//! The ray-casting shader's interface (`shaders/raycast.wgsl`): its source specialised
+//! by text constants, its bindings, its `Params` uniform, and its pipelines, one per
+//! combination of pipeline constants, compiled the first time a frame needs it.
+//!
+//! Specialisation is where the speed is: a field that fits one brick binding loads
+//! without choosing its binding, and a frame's sample loop holds only the code of its
+//! optics and reconstruction (on lavapipe each cut the kernel time by a third or more;
+//! `bench/gpu-lavapipe.md`).
+
+use crate::BrickFormat;
+use crate::layout::BRICK_BINDINGS;
+
+/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
+/// bindings of the primary field and four of the second one).
+pub(crate) const STORAGE_BINDINGS: u32 = 5 + 2 * BRICK_BINDINGS;
+
+/// The shader's `Params` uniform (checked against the WGSL by the test below).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct Params {
+    pub width: u32,
+    pub height: u32,
+    pub perspective: u32,
+    pub root: u32,
+    pub block_base: u32,
+    pub table_lo: f32,
+    pub table_inv_span: f32,
+    pub stop_below: f32,
+    pub shift: f32,
+    pub macro_base: u32,
+    pub node_flag_base: u32,
+    pub table_len: u32,
+    pub emission_per_density: f32,
+    pub extinction: [f32; 3],
+    pub density_limit: f32,
+    pub colour_lo: f32,
+    pub colour_inv_step: f32,
+    pub colour_last: f32,
+}
+
+/// What the host writes into the source: fixed for one renderer.
+pub(crate) struct Specialisation {
+    /// Ray set-up and traversal in f64 (else f32).
+    pub f64: bool,
+    /// Nodes on the tree's longest path: the traversal stack's size.
+    pub stack: usize,
+    /// Workgroup edges in pixels.
+    pub workgroup: [u32; 2],
+    /// Brick bindings the field uses (1 to [`BRICK_BINDINGS`]).
+    pub chunks: usize,
+    pub format: BrickFormat,
+}
+
+impl Specialisation {
+    /// The WGSL source with these constants.
+    pub fn source(&self) -> String {
+        let [wx, wy] = self.workgroup;
+        include_str!("../shaders/raycast.wgsl")
+            .replace(
+                "alias real = f64;",
+                if self.f64 {
+                    "alias real = f64;"
+                } else {
+                    "alias real = f32;"
+                },
+            )
+            .replace(
+                "const STACK: u32 = 64u;",
+                &format!("const STACK: u32 = {}u;", self.stack.max(1)),
+            )
+            .replace(
+                "const WG_X: u32 = 8u;",
+                &format!("const WG_X: u32 = {wx}u;"),
+            )
+            .replace(
+                "const WG_Y: u32 = 8u;",
+                &format!("const WG_Y: u32 = {wy}u;"),
+            )
+            .replace(
+                "const CHUNKS: u32 = 4u;",
+                &format!("const CHUNKS: u32 = {}u;", self.chunks),
+            )
+            .replace(
+                "const F16: bool = false;",
+                &format!("const F16: bool = {};", self.format == BrickFormat::F16),
+            )
+    }
+}
+
+/// The shader's pipeline constants: what a frame's sample loop does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Variant {
+    /// 0 projection, 1 colormap table, 2 the physical model.
+    pub optics: u32,
+    pub nearest: bool,
+    pub skip: bool,
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// The compiled shader module, its binding layout, and its pipelines so far.
+pub(crate) struct Pipelines {
+    module: wgpu::ShaderModule,
+    pub bind_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+    compiled: Vec<(Variant, wgpu::ComputePipeline)>,
+}
+
+impl Pipelines {
+    /// Compile `spec`'s source and lay out its bindings: two uniforms (frame reals,
+    /// `Params`), planes, words and tf (read), pixels and stats (written), then the
+    /// brick bindings of both fields (read).
+    pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Pipelines {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("amray raycast"),
+            source: wgpu::ShaderSource::Wgsl(spec.source().into()),
+        });
+        let mut entries = vec![uniform_entry(0), uniform_entry(1)];
+        entries.extend([
+            storage_entry(2, true),
+            storage_entry(3, true),
+            storage_entry(4, true),
+            storage_entry(5, false),
+            storage_entry(6, false),
+        ]);
+        entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
+        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("amray raycast"),
+            entries: &entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("amray raycast"),
+            bind_group_layouts: &[Some(&bind_layout)],
+            immediate_size: 0,
+        });
+        Pipelines {
+            module,
+            bind_layout,
+            layout,
+            compiled: Vec::new(),
+        }
+    }
+
+    /// The pipeline of `variant`, compiled the first time it is asked for.
+    pub fn get(&mut self, device: &wgpu::Device, variant: Variant) -> &wgpu::ComputePipeline {
+        let i = match self.compiled.iter().position(|(v, _)| *v == variant) {
+            Some(i) => i,
+            None => {
+                let constants = [
+                    ("OPTICS", variant.optics as f64),
+                    ("NEAREST", variant.nearest as u32 as f64),
+                    ("SKIP", variant.skip as u32 as f64),
+                ];
+                let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("amray raycast"),
+                    layout: Some(&self.layout),
+                    module: &self.module,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                });
+                self.compiled.push((variant, p));
+                self.compiled.len() - 1
+            }
+        };
+        &self.compiled[i].1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+    use std::mem::{offset_of, size_of};
+
+    /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
+    /// spells the extinction array as three scalars).
+    #[test]
+    fn shader_params_match_the_host_struct() {
+        let source = include_str!("../shaders/raycast.wgsl");
+        let module = naga::front::wgsl::parse_str(source).expect("the shader parses");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, t)| match (&t.name, &t.inner) {
+                (Some(n), naga::TypeInner::Struct { members, span }) if n == "Params" => {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .expect("the shader declares Params");
+        let shader: Vec<(String, usize)> = members
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+            .collect();
+        let ext = offset_of!(Params, extinction);
+        let host = [
+            ("width", offset_of!(Params, width)),
+            ("height", offset_of!(Params, height)),
+            ("perspective", offset_of!(Params, perspective)),
+            ("root", offset_of!(Params, root)),
+            ("block_base", offset_of!(Params, block_base)),
+            ("table_lo", offset_of!(Params, table_lo)),
+            ("table_inv_span", offset_of!(Params, table_inv_span)),
+            ("stop_below", offset_of!(Params, stop_below)),
+            ("shift", offset_of!(Params, shift)),
+            ("macro_base", offset_of!(Params, macro_base)),
+            ("node_flag_base", offset_of!(Params, node_flag_base)),
+            ("table_len", offset_of!(Params, table_len)),
+            (
+                "emission_per_density",
+                offset_of!(Params, emission_per_density),
+            ),
+            ("extinction_r", ext),
+            ("extinction_g", ext + 4),
+            ("extinction_b", ext + 8),
+            ("density_limit", offset_of!(Params, density_limit)),
+            ("colour_lo", offset_of!(Params, colour_lo)),
+            ("colour_inv_step", offset_of!(Params, colour_inv_step)),
+            ("colour_last", offset_of!(Params, colour_last)),
+        ];
+        let host: Vec<(String, usize)> = host.iter().map(|&(n, o)| (n.to_string(), o)).collect();
+        assert_eq!(shader, host);
+        assert_eq!(span as usize, size_of::<Params>());
+    }
+}
