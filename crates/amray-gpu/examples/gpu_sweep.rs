@@ -41,7 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut gpu = GpuRenderer::with_options(GpuContext::new()?, cpu, options)?;
                 let optics = gpu.optics(&bench_view::colormap_tf())?;
                 gpu.render(&camera, 16, 16, &optics, &opts)?;
-                gpu.reserve_output(width, height);
+                gpu.reserve_output(width, height)?;
                 let (mut best, mut sum, mut wall) = (f64::INFINITY, 0.0, 0.0);
                 let mut image = None;
                 for _ in 0..frames {

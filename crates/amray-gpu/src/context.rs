@@ -141,3 +141,106 @@ impl GpuContext {
         })
     }
 }
+
+/// The device's validation, out-of-memory and internal errors captured over a stretch of
+/// work: wgpu reports those to an error handler that panics by default, and a renderer
+/// returns them instead, as [`Error::Gpu`] naming what it was doing.
+pub(crate) struct ErrorScopes {
+    during: &'static str,
+    /// Outermost first.
+    scopes: Vec<wgpu::ErrorScopeGuard>,
+}
+
+impl ErrorScopes {
+    /// Start capturing errors of work described as `during`.
+    pub fn push(device: &wgpu::Device, during: &'static str) -> ErrorScopes {
+        let scopes = [
+            wgpu::ErrorFilter::Validation,
+            wgpu::ErrorFilter::OutOfMemory,
+            wgpu::ErrorFilter::Internal,
+        ]
+        .into_iter()
+        .map(|filter| device.push_error_scope(filter))
+        .collect();
+        ErrorScopes { during, scopes }
+    }
+
+    /// Stop capturing; the first error captured, if any.
+    pub fn pop(mut self) -> Result<()> {
+        // Innermost first, and every scope before any error is returned.
+        let mut first = None;
+        while let Some(scope) = self.scopes.pop() {
+            let error = pollster::block_on(scope.pop());
+            first = first.or(error);
+        }
+        match first {
+            Some(e) => Err(Error::Gpu {
+                during: self.during,
+                reason: e.to_string(),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for ErrorScopes {
+    /// Left early (an error returned in between): pop innermost first, as wgpu requires,
+    /// dropping what was captured.
+    fn drop(&mut self) {
+        while let Some(scope) = self.scopes.pop() {
+            drop(scope);
+        }
+    }
+}
+
+/// Run `f` inside [`ErrorScopes`].
+pub(crate) fn checked<T>(
+    device: &wgpu::Device,
+    during: &'static str,
+    f: impl FnOnce() -> T,
+) -> Result<T> {
+    let scopes = ErrorScopes::push(device, during);
+    let out = f();
+    scopes.pop()?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{GpuContext, checked};
+    use crate::Error;
+
+    /// A buffer beyond the device's limit comes back as a typed error, not a panic; a
+    /// valid one passes.
+    #[test]
+    fn device_errors_come_back_typed() {
+        let ctx = match GpuContext::new() {
+            Ok(ctx) => ctx,
+            Err(e) if std::env::var("AMRAY_REQUIRE_GPU").as_deref() == Ok("1") => {
+                panic!("AMRAY_REQUIRE_GPU=1 but no GPU is usable: {e}")
+            }
+            Err(e) => {
+                eprintln!("note: skipping GPU test, no adapter: {e}");
+                return;
+            }
+        };
+        let device = &ctx.device;
+        let buffer = |size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("test"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        assert!(checked(device, "a test", || buffer(16)).is_ok());
+        let too_big = device.limits().max_buffer_size.saturating_add(4);
+        match checked(device, "a test", || buffer(too_big)) {
+            Err(Error::Gpu { during, reason }) => {
+                assert_eq!(during, "a test");
+                assert!(!reason.is_empty());
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}

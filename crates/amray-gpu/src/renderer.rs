@@ -20,7 +20,7 @@ use amray::optics::{Optics, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions, RenderStats};
 use amray::{Centering, Hierarchy, Image};
 
-use crate::context::GpuContext;
+use crate::context::{ErrorScopes, GpuContext};
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
 use crate::shader::{Params, Pipelines, STORAGE_BINDINGS, Specialisation, Variant};
 use crate::timer::KernelTimer;
@@ -194,6 +194,7 @@ impl GpuRenderer {
         }
         let f64 = ctx.device.features().contains(wgpu::Features::SHADER_F64) && !options.f32_setup;
         let device = &ctx.device;
+        let scopes = ErrorScopes::push(device, "renderer set-up");
 
         let pipelines = Pipelines::new(
             device,
@@ -204,7 +205,7 @@ impl GpuRenderer {
                 chunks: layout.chunk_len.len(),
                 format: layout.format,
             },
-        );
+        )?;
 
         let mut gpu_bytes = 0u64;
         let mut buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -231,6 +232,7 @@ impl GpuRenderer {
             .write_buffer(&words, 0, bytemuck::cast_slice(&layout.words));
         let timer = KernelTimer::new(device, &ctx.queue);
         gpu_bytes += timer.as_ref().map_or(0, KernelTimer::gpu_bytes);
+        scopes.pop()?;
         Ok(GpuRenderer {
             cpu,
             ctx,
@@ -326,6 +328,7 @@ impl GpuRenderer {
             });
         }
         let key = bricks as *const Bricks as usize;
+        let scopes = ErrorScopes::push(&self.ctx.device, "brick upload");
         let slot = match self.sets.iter().position(|s| s.key == key) {
             Some(i) => i,
             None => {
@@ -394,6 +397,7 @@ impl GpuRenderer {
             i = j + 1;
         }
         self.ctx.queue.submit([]);
+        scopes.pop()?;
         self.ctx
             .device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -445,19 +449,20 @@ impl GpuRenderer {
 
     /// Allocate the output buffers of a `width` x `height` frame now rather than in the
     /// first frame of that size (so that a benchmark times frames, not allocations).
-    pub fn reserve_output(&mut self, width: u32, height: u32) {
-        self.ensure_output(width, height);
+    pub fn reserve_output(&mut self, width: u32, height: u32) -> Result<()> {
+        self.ensure_output(width, height)
     }
 
-    fn ensure_output(&mut self, width: u32, height: u32) {
+    fn ensure_output(&mut self, width: u32, height: u32) -> Result<()> {
         if let Some(o) = &self.output {
             if o.width == width && o.height == height {
-                return;
+                return Ok(());
             }
             self.uploads.gpu_bytes -=
                 o.pixels.size() + o.stats.size() + o.read_pixels.size() + o.read_stats.size();
         }
         let device = &self.ctx.device;
+        let scopes = ErrorScopes::push(device, "allocating the image");
         let px = (width as u64 * height as u64 * 24).next_multiple_of(16);
         let groups = (width.div_ceil(self.wg[0]) as u64 * height.div_ceil(self.wg[1]) as u64 * 8)
             .next_multiple_of(16);
@@ -479,8 +484,10 @@ impl GpuRenderer {
             read_pixels: mk("read pixels", px, dst),
             read_stats: mk("read stats", groups, dst),
         };
+        scopes.pop()?;
         self.uploads.gpu_bytes += 2 * (px + groups);
         self.output = Some(o);
+        Ok(())
     }
 
     /// Render a `width` x `height` image of the field through `optics` (compiled by
@@ -550,7 +557,7 @@ impl GpuRenderer {
             Optics::Physical(_) => Some(self.make_resident(optics, true, &needed)?),
             _ => None,
         };
-        self.ensure_output(width, height);
+        self.ensure_output(width, height)?;
 
         // Per frame: camera reals and parameters.
         let mut reals = vec![0.0f64; FRAME_REALS];
@@ -608,8 +615,7 @@ impl GpuRenderer {
             nearest: opts.interpolation == Interpolation::Nearest && centred,
             skip: opts.skip_empty,
         };
-        // Compiled before the pass borrows the renderer's buffers.
-        self.pipelines.get(&self.ctx.device, variant);
+        let pipeline = self.pipelines.compile(&self.ctx.device, variant)?;
         let q = &self.ctx.queue;
         q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
@@ -664,6 +670,7 @@ impl GpuRenderer {
             }
         }
         let device = &self.ctx.device;
+        let scopes = ErrorScopes::push(device, "render");
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("amray raycast"),
             layout: &self.pipelines.bind_layout,
@@ -677,7 +684,7 @@ impl GpuRenderer {
                 label: Some("raycast"),
                 timestamp_writes: self.timer.as_ref().map(KernelTimer::pass_writes),
             });
-            pass.set_pipeline(self.pipelines.get(device, variant));
+            pass.set_pipeline(self.pipelines.at(pipeline));
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(groups[0], groups[1], 1);
         }
@@ -687,6 +694,7 @@ impl GpuRenderer {
             t.resolve(&mut enc);
         }
         q.submit([enc.finish()]);
+        scopes.pop()?;
 
         let (tx, rx) = std::sync::mpsc::channel();
         let mut reads = vec![&out.read_pixels, &out.read_stats];

@@ -7,8 +7,9 @@
 //! optics and reconstruction (on lavapipe each cut the kernel time by a third or more;
 //! `bench/gpu-lavapipe.md`).
 
-use crate::BrickFormat;
+use crate::context::checked;
 use crate::layout::BRICK_BINDINGS;
+use crate::{BrickFormat, Result};
 
 /// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
 /// bindings of the primary field and four of the second one).
@@ -134,11 +135,13 @@ impl Pipelines {
     /// Compile `spec`'s source and lay out its bindings: two uniforms (frame reals,
     /// `Params`), planes, words and tf (read), pixels and stats (written), then the
     /// brick bindings of both fields (read).
-    pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Pipelines {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("amray raycast"),
-            source: wgpu::ShaderSource::Wgsl(spec.source().into()),
-        });
+    pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Result<Pipelines> {
+        let module = checked(device, "shader compilation", || {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("amray raycast"),
+                source: wgpu::ShaderSource::Wgsl(spec.source().into()),
+            })
+        })?;
         let mut entries = vec![uniform_entry(0), uniform_entry(1)];
         entries.extend([
             storage_entry(2, true),
@@ -157,16 +160,17 @@ impl Pipelines {
             bind_group_layouts: &[Some(&bind_layout)],
             immediate_size: 0,
         });
-        Pipelines {
+        Ok(Pipelines {
             module,
             bind_layout,
             layout,
             compiled: Vec::new(),
-        }
+        })
     }
 
-    /// The pipeline of `variant`, compiled the first time it is asked for.
-    pub fn get(&mut self, device: &wgpu::Device, variant: Variant) -> &wgpu::ComputePipeline {
+    /// Where the pipeline of `variant` is (for [`at`](Self::at)), compiled the first
+    /// time it is asked for.
+    pub fn compile(&mut self, device: &wgpu::Device, variant: Variant) -> Result<usize> {
         let i = match self.compiled.iter().position(|(v, _)| *v == variant) {
             Some(i) => i,
             None => {
@@ -175,21 +179,28 @@ impl Pipelines {
                     ("NEAREST", variant.nearest as u32 as f64),
                     ("SKIP", variant.skip as u32 as f64),
                 ];
-                let p = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some("amray raycast"),
-                    layout: Some(&self.layout),
-                    module: &self.module,
-                    entry_point: Some("main"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                });
+                let p = checked(device, "pipeline compilation", || {
+                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some("amray raycast"),
+                        layout: Some(&self.layout),
+                        module: &self.module,
+                        entry_point: Some("main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        cache: None,
+                    })
+                })?;
                 self.compiled.push((variant, p));
                 self.compiled.len() - 1
             }
         };
+        Ok(i)
+    }
+
+    /// The pipeline [`compile`](Self::compile) placed at `i`.
+    pub fn at(&self, i: usize) -> &wgpu::ComputePipeline {
         &self.compiled[i].1
     }
 }

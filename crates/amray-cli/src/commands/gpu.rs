@@ -257,7 +257,7 @@ pub fn bench(
         // data3 frame on a software adapter takes minutes).
         gpu.render(&camera, 16, 16, &optics, &opts)?;
         for &(w, hgt) in &sizes {
-            gpu.reserve_output(w, hgt);
+            gpu.reserve_output(w, hgt)?;
             let (mut kernel, mut best) = (Some(0.0), Some(f64::INFINITY));
             let (g_img, g_s, g_samples) = timed(frames, || {
                 let frame = gpu.render(&camera, w, hgt, &optics, &opts)?;
