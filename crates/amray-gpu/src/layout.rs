@@ -10,6 +10,11 @@
 //! filtering works in reduced (often 8-bit) interpolation weights, R32Float is not
 //! filterable everywhere, and packing thousands of odd-sized bricks into a 3D atlas adds
 //! a bin-packing problem. Buffers also split naturally at the binding-size limit.
+//! (Measured with a shelf-packing prototype on the presets' bricks, 6 to 30 samples a
+//! side in 812 distinct shapes on data3: bricks sorted by depth and height, rows along x,
+//! slabs along z, filled 3–45% of the atlas's volume over atlas edges of 64 to 2048, so
+//! an atlas would take 2 to 30 times the bricks' memory without a better packer; an exact
+//! `textureLoad` atlas would read the same numbers as these buffers.)
 //! The optics tables (colormap, the physical model's colour table) are words in a
 //! buffer too, not 1D textures, for the same reason: the shader interpolates between
 //! entries exactly as `Table::lookup` and `ColourTable::lookup` do. No format here needs
