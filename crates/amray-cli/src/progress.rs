@@ -14,6 +14,9 @@ pub fn bar(message: &'static str, len: u64) -> ProgressBar {
         .progress_chars("=> "),
     );
     bar.set_message(message);
+    // Redrawn on a timer, so that the elapsed time moves during work that reports
+    // progress rarely (a GPU frame is one dispatch).
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
     bar
 }
 

@@ -115,7 +115,7 @@ impl AnyRenderer {
         }
     }
 
-    /// Render; the GPU reports no intermediate progress (one dispatch per frame).
+    /// Render; the GPU reports progress only before and after its frame (one dispatch).
     pub fn render_with_progress(
         &mut self,
         camera: &Camera,
@@ -129,7 +129,12 @@ impl AnyRenderer {
             AnyRenderer::Cpu(c) => {
                 c.render_with_progress(camera, width, height, optics, opts, progress)?
             }
-            AnyRenderer::Gpu(g) => g.render(camera, width, height, optics, opts)?,
+            AnyRenderer::Gpu(g) => {
+                progress(0, 1);
+                let frame = g.render(camera, width, height, optics, opts)?;
+                progress(1, 1);
+                frame
+            }
         })
     }
 }
