@@ -118,6 +118,8 @@ struct Params {
 @group(0) @binding(12) var<storage, read> temp1: array<u32>;
 @group(0) @binding(13) var<storage, read> temp2: array<u32>;
 @group(0) @binding(14) var<storage, read> temp3: array<u32>;
+// The same buffer as `tf`, seen as entries: its table (at word 0) in one load an entry.
+@group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;
@@ -194,13 +196,7 @@ struct Brick {
 };
 
 fn table_entry(i: u32) -> vec4<f32> {
-    let b = 4u * i;
-    return vec4<f32>(
-        bitcast<f32>(tf[b]),
-        bitcast<f32>(tf[b + 1u]),
-        bitcast<f32>(tf[b + 2u]),
-        bitcast<f32>(tf[b + 3u]),
-    );
+    return tf_table[i];
 }
 
 // `Table::lookup`: linear interpolation over the clamped table position.

@@ -658,6 +658,10 @@ impl GpuRenderer {
                 resource: out.stats.as_entire_binding(),
             },
         ];
+        entries.push(wgpu::BindGroupEntry {
+            binding: 7 + 2 * BRICK_BINDINGS,
+            resource: tf.buffer.as_entire_binding(),
+        });
         for (first, set) in [(7, Some(set)), (7 + BRICK_BINDINGS, second)] {
             for i in 0..BRICK_BINDINGS {
                 let buf = set

@@ -12,8 +12,9 @@ use crate::layout::BRICK_BINDINGS;
 use crate::{BrickFormat, Result};
 
 /// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
-/// bindings of the primary field and four of the second one).
-pub(crate) const STORAGE_BINDINGS: u32 = 5 + 2 * BRICK_BINDINGS;
+/// bindings of the primary field and four of the second one, and tf again as table
+/// entries).
+pub(crate) const STORAGE_BINDINGS: u32 = 6 + 2 * BRICK_BINDINGS;
 
 /// The shader's `Params` uniform (checked against the WGSL by the test below).
 #[repr(C)]
@@ -151,6 +152,7 @@ impl Pipelines {
             storage_entry(6, false),
         ]);
         entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
+        entries.push(storage_entry(7 + 2 * BRICK_BINDINGS, true));
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
             entries: &entries,
