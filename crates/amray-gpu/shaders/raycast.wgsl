@@ -50,8 +50,7 @@ override SKIP: bool;
 const MACRO_SHIFT: u32 = 3u;
 // Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
 const LEAF: u32 = 3u;
-// Words per node and per block record in `words`.
-const NODE_WORDS: u32 = 4u;
+// Words per block record in `words` (a node is one vec4 of words).
 const BLOCK_WORDS: u32 = 16u;
 
 // Per-frame reals, as one array so that the host writes the same numbers in f32 or f64:
@@ -97,8 +96,9 @@ struct Params {
 @group(0) @binding(1) var<uniform> params: Params;
 // Split planes per node (physical coordinates).
 @group(0) @binding(2) var<storage, read> planes: array<real>;
-// Nodes (4 words each) then block records (16 words each).
-@group(0) @binding(3) var<storage, read> words: array<u32>;
+// Nodes (4 words, one vec4, each) then block records (16 words, four vec4s, each), read
+// a vec4 at a time.
+@group(0) @binding(3) var<storage, read> words: array<vec4<u32>>;
 // Per transfer function: table (table_len × (ε_R, ε_G, ε_B, κ) as f32 bits; for the
 // physical model the colour table, (F̂_R, F̂_G, F̂_B, 0)), node pruning
 // flags, macrocell invisibility flags.
@@ -407,19 +407,19 @@ fn march(
     ray: ptr<function, Ray>,
     counters: ptr<function, Counters>,
 ) {
-    let r = params.block_base + BLOCK_WORDS * blk;
-    let level = words[r];
+    let r = (params.block_base + BLOCK_WORDS * blk) / 4u;
+    let w0 = words[r];
+    let w1 = words[r + 1u];
+    let w2 = words[r + 2u];
+    let w3 = words[r + 3u];
+    let level = w0.x;
     var b: Brick;
-    b.chunk = words[r + 1u];
-    b.offset = words[r + 2u];
-    b.dims = vec3<u32>(words[r + 3u], words[r + 4u], words[r + 5u]);
-    let lo = vec3<real>(vec3<i32>(
-        bitcast<i32>(words[r + 6u]),
-        bitcast<i32>(words[r + 7u]),
-        bitcast<i32>(words[r + 8u]),
-    ));
-    b.macro_dims = vec3<u32>(words[r + 9u], words[r + 10u], words[r + 11u]);
-    b.macro_offset = words[r + 12u];
+    b.chunk = w0.y;
+    b.offset = w0.z;
+    b.dims = vec3<u32>(w0.w, w1.x, w1.y);
+    let lo = vec3<real>(bitcast<vec3<i32>>(vec3<u32>(w1.z, w1.w, w2.x)));
+    b.macro_dims = vec3<u32>(w2.y, w2.z, w2.w);
+    b.macro_offset = w3.x;
     if (F16) {
         b.decode = vec4<f32>(
             bitcast<f32>(load_word(false, b.chunk, b.offset)),
@@ -531,10 +531,11 @@ fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) ->
     var node = params.root;
     loop {
         let skip = pruned(node);
-        let kind = words[NODE_WORDS * node];
+        let rec = words[node];
+        let kind = rec.x;
         if (!skip && kind != LEAF) {
-            let low = words[NODE_WORDS * node + 1u];
-            let high = words[NODE_WORDS * node + 2u];
+            let low = rec.y;
+            let high = rec.z;
             let plane = planes[node];
             let oa = o[kind];
             let da = d[kind];
@@ -565,7 +566,7 @@ fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) ->
             continue;
         }
         if (!skip && ta < tb) {
-            march(words[NODE_WORDS * node + 1u], ta, tb, o, d, &ray, counters);
+            march(rec.y, ta, tb, o, d, &ray, counters);
             if (max_t(ray) < params.stop_below) {
                 return ray;
             }

@@ -27,8 +27,9 @@ use amray::partition::{Node, Partition};
 use crate::{BrickFormat, Error, Result};
 
 /// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
+/// The shader reads the buffer as vec4s: a node is one, a block record four.
 pub(crate) const NODE_WORDS: usize = 4;
-/// Words per block record.
+/// Words per block record (a multiple of 4, see [`NODE_WORDS`]).
 pub(crate) const BLOCK_WORDS: usize = 16;
 /// Node kind of a leaf.
 const LEAF: u32 = 3;
