@@ -209,7 +209,33 @@ impl Pipelines {
 
 #[cfg(test)]
 mod tests {
-    use super::Params;
+    use super::{Params, Specialisation};
+    use crate::BrickFormat;
+
+    /// Every text constant the host writes is found in the source (a renamed or
+    /// reformatted line would silently keep its default), and the result parses.
+    #[test]
+    fn specialisation_replaces_every_constant() {
+        let source = Specialisation {
+            f64: false,
+            stack: 7,
+            workgroup: [16, 4],
+            chunks: 2,
+            format: BrickFormat::F16,
+        }
+        .source();
+        for line in [
+            "alias real = f32;",
+            "const STACK: u32 = 7u;",
+            "const WG_X: u32 = 16u;",
+            "const WG_Y: u32 = 4u;",
+            "const CHUNKS: u32 = 2u;",
+            "const F16: bool = true;",
+        ] {
+            assert_eq!(source.matches(line).count(), 1, "{line}");
+        }
+        naga::front::wgsl::parse_str(&source).expect("the specialised shader parses");
+    }
     use std::mem::{offset_of, size_of};
 
     /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
