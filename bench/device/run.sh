@@ -9,7 +9,8 @@ set -uo pipefail
 cd "$(dirname "$0")/../.."
 : "${OUT:?set OUT to a folder for the results}"
 FRAMES=${FRAMES:-30}
-exec > >(tee "$OUT/log.txt") 2>&1
+
+main() {
 
 # Loaders, only where the machine has none (unpacking over a working system can break it).
 if ! ldconfig -p | grep -q libvulkan.so.1; then
@@ -65,3 +66,8 @@ for bricks in ("f32", "f16"):
               f"{row['cpu_fps']:7.2f} {row['upload_s']:8.3f} {row['gpu_bytes'] / 1e6:6.1f} "
               f"{row['max_error_of_max']:.1e}")
 PY
+}
+
+# A pipeline, not `exec > >(tee ...)`: the script then ends only after tee has written
+# everything, so the device's output tail holds the summary.
+main 2>&1 | tee "$OUT/log.txt"
