@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let camera = bench_view::camera(h.geometry());
     let opts = RenderOptions::default();
     println!("workgroup setup bricks | kernel best ms  mean ms | render fps | max diff");
-    let mut reference: Option<Vec<[f32; 3]>> = None;
+    let mut reference: Option<amray::Image> = None;
     for bricks in [BrickFormat::F32, BrickFormat::F16] {
         for f32_setup in [false, true] {
             for workgroup in [[8, 8], [16, 8], [8, 4], [16, 16], [32, 4], [32, 2]] {
@@ -52,14 +52,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     wall += stats.seconds;
                     image = Some(img);
                 }
-                let radiance = image.map(|i| i.radiance().to_vec()).unwrap_or_default();
-                let reference = reference.get_or_insert_with(|| radiance.clone());
-                let max = reference.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
-                let diff = radiance
-                    .iter()
-                    .flatten()
-                    .zip(reference.iter().flatten())
-                    .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+                let image = image.ok_or("no frame rendered")?;
+                let error = image.radiance_error(reference.get_or_insert_with(|| image.clone()));
                 println!(
                     "{:>5}x{:<3} {:>5} {:>6} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
                     workgroup[0],
@@ -69,7 +63,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     best * 1e3,
                     sum * 1e3 / frames as f64,
                     frames as f64 / wall,
-                    diff / max.max(f32::MIN_POSITIVE)
+                    error
                 );
             }
         }

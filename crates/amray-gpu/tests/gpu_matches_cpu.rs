@@ -126,24 +126,13 @@ fn physical() -> TransferFunction {
 /// `max |gpu − cpu|` over pixels and channels relative to the CPU image's maximum
 /// radiance, and the largest absolute transmittance difference.
 fn errors(gpu: &Image, cpu: &Image) -> (f32, f32) {
-    let max = cpu
-        .radiance()
-        .iter()
-        .flat_map(|p| p.iter().copied())
-        .fold(0.0f32, f32::max);
-    let mut rad = 0.0f32;
-    for (a, b) in gpu.radiance().iter().zip(cpu.radiance()) {
-        for c in 0..3 {
-            rad = rad.max((a[c] - b[c]).abs());
-        }
-    }
     let mut tr = 0.0f32;
     for (a, b) in gpu.transmittance().iter().zip(cpu.transmittance()) {
         for c in 0..3 {
             tr = tr.max((a[c] - b[c]).abs());
         }
     }
-    (if max > 0.0 { rad / max } else { rad }, tr)
+    (gpu.radiance_error(cpu), tr)
 }
 
 /// The CPU image's largest radiance and smallest transmittance over pixels and channels.

@@ -184,22 +184,6 @@ struct BenchReport {
     rows: Vec<BenchRow>,
 }
 
-/// Largest radiance difference relative to the CPU image's maximum.
-fn max_error(gpu: &Image, cpu: &Image) -> f32 {
-    let max = cpu
-        .radiance()
-        .iter()
-        .flatten()
-        .fold(0.0f32, |m, &v| m.max(v));
-    let diff = gpu
-        .radiance()
-        .iter()
-        .flatten()
-        .zip(cpu.radiance().iter().flatten())
-        .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
-    if max > 0.0 { diff / max } else { diff }
-}
-
 /// `x` with three significant digits: fps range from 200 on a GPU to 0.002 on a software
 /// adapter, and a fixed number of decimals would print the slow ones as 0.00.
 fn sig3(x: f64) -> String {
@@ -291,7 +275,7 @@ pub fn bench(
                 uploaded_bytes: up.bytes,
                 gpu_bytes: up.gpu_bytes,
                 brick_gpu_bytes: up.brick_gpu_bytes,
-                max_error_of_max: max_error(&g_img, &c_img),
+                max_error_of_max: g_img.radiance_error(&c_img),
             };
             if !json {
                 println!(

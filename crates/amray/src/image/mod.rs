@@ -88,4 +88,47 @@ impl Image {
     pub fn pixel_transmittance(&self, x: u32, y: u32) -> [f32; 3] {
         self.transmittance[y as usize * self.width as usize + x as usize]
     }
+
+    /// The largest radiance difference from `reference` over pixels and channels,
+    /// relative to `reference`'s largest radiance (absolute where that is 0): how two
+    /// renderers' images of one view are compared.
+    pub fn radiance_error(&self, reference: &Image) -> f32 {
+        let max = reference
+            .radiance
+            .iter()
+            .flatten()
+            .fold(0.0f32, |m, &v| m.max(v));
+        let diff = self
+            .radiance
+            .iter()
+            .flatten()
+            .zip(reference.radiance.iter().flatten())
+            .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+        if max > 0.0 { diff / max } else { diff }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Image;
+
+    #[test]
+    fn radiance_error_is_relative_to_the_reference_maximum() {
+        let reference = Image::from_parts(
+            2,
+            1,
+            vec![[4.0, 0.0, 1.0], [2.0, 2.0, 2.0]],
+            vec![[1.0; 3]; 2],
+        );
+        let other = Image::from_parts(
+            2,
+            1,
+            vec![[4.0, 0.0, 1.0], [2.0, 3.0, 2.0]],
+            vec![[0.0; 3]; 2],
+        );
+        assert_eq!(other.radiance_error(&reference), 0.25);
+        assert_eq!(reference.radiance_error(&reference), 0.0);
+        let black = Image::new(2, 1);
+        assert_eq!(other.radiance_error(&black), 4.0);
+    }
 }
