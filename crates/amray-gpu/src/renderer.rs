@@ -26,6 +26,8 @@ use crate::shader::{Params, Pipelines, STORAGE_BINDINGS, Specialisation, Variant
 use crate::timer::KernelTimer;
 use crate::{BrickFormat, Error, Result};
 
+/// Bytes per pixel in the shader's output: radiance and transmittance, three f32 each.
+const PIXEL_BYTES: u64 = 24;
 /// Reals in the per-frame uniform (`FrameReals` in the shader).
 const FRAME_REALS: usize = 160;
 
@@ -409,12 +411,13 @@ impl GpuRenderer {
         Ok(slot)
     }
 
-    /// Compile and upload the per-transfer-function words of `optics`, unless the last
-    /// frame's optics were equal; the buffer is replaced only when it is too small.
-    fn prepare_tf(&mut self, optics: &Optics) -> Result<()> {
-        if self.tf.as_ref().is_some_and(|t| &t.optics == optics) {
-            return Ok(());
-        }
+    /// The per-transfer-function words of `optics`: compiled and uploaded unless the
+    /// last frame's optics were equal; the buffer is replaced only when it is too small.
+    fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
+        let old = match self.tf.take() {
+            Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),
+            old => old,
+        };
         let words = TfWords::new(
             self.cpu.partition(),
             self.cpu.bricks(optics),
@@ -422,7 +425,7 @@ impl GpuRenderer {
             &self.layout,
         )?;
         let bytes: &[u8] = bytemuck::cast_slice(&words.words);
-        let buffer = match self.tf.take() {
+        let buffer = match old {
             Some(old) if old.buffer.size() >= bytes.len() as u64 => old.buffer,
             old => {
                 if let Some(old) = old {
@@ -439,12 +442,12 @@ impl GpuRenderer {
             }
         };
         self.ctx.queue.write_buffer(&buffer, 0, bytes);
-        self.tf = Some(TfState {
+        let state = self.tf.insert(TfState {
             optics: optics.clone(),
             words,
             buffer,
         });
-        Ok(())
+        Ok(&state.words)
     }
 
     /// Allocate the output buffers of a `width` x `height` frame now rather than in the
@@ -463,7 +466,7 @@ impl GpuRenderer {
         }
         let device = &self.ctx.device;
         let scopes = ErrorScopes::push(device, "allocating the image");
-        let px = (width as u64 * height as u64 * 24).next_multiple_of(16);
+        let px = (width as u64 * height as u64 * PIXEL_BYTES).next_multiple_of(16);
         let groups = (width.div_ceil(self.wg[0]) as u64 * height.div_ceil(self.wg[1]) as u64 * 8)
             .next_multiple_of(16);
         let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -520,7 +523,7 @@ impl GpuRenderer {
                 });
             }
         }
-        let px_bytes = width as u64 * height as u64 * 24;
+        let px_bytes = width as u64 * height as u64 * PIXEL_BYTES;
         if px_bytes
             > limits
                 .max_storage_buffer_binding_size
@@ -536,22 +539,12 @@ impl GpuRenderer {
             });
         }
 
-        self.prepare_tf(optics)?;
-        let Some(tf) = &self.tf else {
-            return Err(Self::gpu_err("render")("transfer function missing".into()));
-        };
+        let tf = self.prepare_tf(optics)?;
         let needed = if opts.skip_empty {
-            tf.words.needed.clone()
+            tf.needed.clone()
         } else {
             vec![true; self.layout.places.len()]
         };
-        let (table_lo, table_inv_span, macro_base, node_flag_base, table_len) = (
-            tf.words.table_lo,
-            tf.words.table_inv_span,
-            tf.words.macro_base,
-            tf.words.node_flag_base,
-            tf.words.table_len,
-        );
         let primary = self.make_resident(optics, false, &needed)?;
         let second = match optics {
             Optics::Physical(_) => Some(self.make_resident(optics, true, &needed)?),
@@ -586,26 +579,6 @@ impl GpuRenderer {
             _ => None,
         };
         let colour = phys.map_or((0.0, 0.0, 0.0), |p| p.colours().mapping());
-        let params = Params {
-            width,
-            height,
-            perspective: frame.is_perspective() as u32,
-            root: part.root(),
-            block_base: self.layout.block_base,
-            table_lo,
-            table_inv_span,
-            stop_below: (1.0 - opts.termination) as f32,
-            shift: if centred { 0.5 } else { 0.0 },
-            macro_base,
-            node_flag_base,
-            table_len,
-            emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
-            extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
-            density_limit: phys.map_or(0.0, |p| p.density_limit()),
-            colour_lo: colour.0,
-            colour_inv_step: colour.1,
-            colour_last: colour.2,
-        };
         let variant = Variant {
             optics: match optics {
                 Optics::Projection => 0,
@@ -616,9 +589,6 @@ impl GpuRenderer {
             skip: opts.skip_empty,
         };
         let pipeline = self.pipelines.compile(&self.ctx.device, variant)?;
-        let q = &self.ctx.queue;
-        q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
-        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
 
         let set = &self.sets[primary];
         let second = second.map(|i| &self.sets[i]);
@@ -628,6 +598,29 @@ impl GpuRenderer {
                 reason: "buffers missing".into(),
             });
         };
+        let params = Params {
+            width,
+            height,
+            perspective: frame.is_perspective() as u32,
+            root: part.root(),
+            block_base: self.layout.block_base,
+            table_lo: tf.words.table_lo,
+            table_inv_span: tf.words.table_inv_span,
+            stop_below: (1.0 - opts.termination) as f32,
+            shift: if centred { 0.5 } else { 0.0 },
+            macro_base: tf.words.macro_base,
+            node_flag_base: tf.words.node_flag_base,
+            table_len: tf.words.table_len,
+            emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
+            extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
+            density_limit: phys.map_or(0.0, |p| p.density_limit()),
+            colour_lo: colour.0,
+            colour_inv_step: colour.1,
+            colour_last: colour.2,
+        };
+        let q = &self.ctx.queue;
+        q.write_buffer(&self.frame, 0, &real_bytes(&reals, self.f64));
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         let mut entries = vec![
             wgpu::BindGroupEntry {
                 binding: 0,
@@ -723,7 +716,7 @@ impl GpuRenderer {
                 .read_pixels
                 .get_mapped_range(..)
                 .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
-            let px: &[[f32; 3]] = bytemuck::try_cast_slice(&view[..24 * n])
+            let px: &[[f32; 3]] = bytemuck::try_cast_slice(&view[..PIXEL_BYTES as usize * n])
                 .map_err(|e| Self::gpu_err("read back")(e.to_string()))?;
             (px[..n].to_vec(), px[n..].to_vec())
         };
