@@ -1,7 +1,8 @@
 //! The GPU renderer's tuning knobs on one preset and size, for a first look at a new GPU:
-//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks. Prints one line per
-//! combination (kernel time from GPU timestamps, best and mean, and the end-to-end frame
-//! rate) and checks each image against the first combination's.
+//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and (for f32 bricks and the
+//! adapter's ray set-up) the optics table in a texture or in the buffer. Prints one line
+//! per combination (kernel time from GPU timestamps, best and mean, and the end-to-end
+//! frame rate) and checks each image against the first combination's.
 //!
 //! `cargo run --release -p amray-gpu --example gpu_sweep -- data3 760 700 10`
 
@@ -9,7 +10,9 @@ use std::time::Instant;
 
 use amray::render::{CpuRenderer, RenderOptions, bench_view};
 use amray::synth::{Preset, SynthOptions};
-use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer};
+use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer, TableStorage};
+
+const WORKGROUPS: [[u32; 2]; 6] = [[8, 8], [16, 8], [8, 4], [16, 16], [32, 4], [32, 2]];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -26,47 +29,58 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let camera = bench_view::camera(h.geometry());
     let opts = RenderOptions::default();
-    println!("workgroup setup bricks | kernel best ms  mean ms | render fps | max diff");
-    let mut reference: Option<amray::Image> = None;
-    for bricks in [BrickFormat::F32, BrickFormat::F16] {
-        for f32_setup in [false, true] {
-            for workgroup in [[8, 8], [16, 8], [8, 4], [16, 16], [32, 4], [32, 2]] {
-                let options = GpuOptions {
-                    bricks,
-                    f32_setup,
-                    workgroup: Some(workgroup),
-                    ..GpuOptions::default()
-                };
-                let cpu = CpuRenderer::new(&h, "density")?;
-                let mut gpu = GpuRenderer::with_options(GpuContext::new()?, cpu, options)?;
-                let optics = gpu.optics(&bench_view::colormap_tf())?;
-                gpu.render(&camera, 16, 16, &optics, &opts)?;
-                gpu.reserve_output(width, height)?;
-                let (mut best, mut sum, mut wall) = (f64::INFINITY, 0.0, 0.0);
-                let mut image = None;
-                for _ in 0..frames {
-                    let (img, stats) = gpu.render(&camera, width, height, &optics, &opts)?;
-                    let k = gpu.kernel_seconds().unwrap_or(f64::NAN);
-                    best = best.min(k);
-                    sum += k;
-                    wall += stats.seconds;
-                    image = Some(img);
-                }
-                let image = image.ok_or("no frame rendered")?;
-                let error = image.radiance_error(reference.get_or_insert_with(|| image.clone()));
-                println!(
-                    "{:>5}x{:<3} {:>5} {:>6} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
-                    workgroup[0],
-                    workgroup[1],
-                    if gpu.uses_f64() { "f64" } else { "f32" },
-                    bricks.name(),
-                    best * 1e3,
-                    sum * 1e3 / frames as f64,
-                    frames as f64 / wall,
-                    error
-                );
-            }
+    println!("workgroup setup bricks   table | kernel best ms  mean ms | render fps | max diff");
+    // The table storage comes second so that a sweep cut short still compares it.
+    let mut configs = Vec::new();
+    for (bricks, f32_setup, table) in [
+        (BrickFormat::F32, false, TableStorage::Texture),
+        (BrickFormat::F32, false, TableStorage::Buffer),
+        (BrickFormat::F32, true, TableStorage::Texture),
+        (BrickFormat::F16, false, TableStorage::Texture),
+        (BrickFormat::F16, true, TableStorage::Texture),
+    ] {
+        for workgroup in WORKGROUPS {
+            configs.push((bricks, f32_setup, workgroup, table));
         }
+    }
+    let mut reference: Option<amray::Image> = None;
+    for (bricks, f32_setup, workgroup, table) in configs {
+        let options = GpuOptions {
+            bricks,
+            f32_setup,
+            workgroup: Some(workgroup),
+            table,
+            ..GpuOptions::default()
+        };
+        let cpu = CpuRenderer::new(&h, "density")?;
+        let mut gpu = GpuRenderer::with_options(GpuContext::new()?, cpu, options)?;
+        let optics = gpu.optics(&bench_view::colormap_tf())?;
+        gpu.render(&camera, 16, 16, &optics, &opts)?;
+        gpu.reserve_output(width, height)?;
+        let (mut best, mut sum, mut wall) = (f64::INFINITY, 0.0, 0.0);
+        let mut image = None;
+        for _ in 0..frames {
+            let (img, stats) = gpu.render(&camera, width, height, &optics, &opts)?;
+            let k = gpu.kernel_seconds().unwrap_or(f64::NAN);
+            best = best.min(k);
+            sum += k;
+            wall += stats.seconds;
+            image = Some(img);
+        }
+        let image = image.ok_or("no frame rendered")?;
+        let error = image.radiance_error(reference.get_or_insert_with(|| image.clone()));
+        println!(
+            "{:>5}x{:<3} {:>5} {:>6} {:>7} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
+            workgroup[0],
+            workgroup[1],
+            if gpu.uses_f64() { "f64" } else { "f32" },
+            bricks.name(),
+            table.name(),
+            best * 1e3,
+            sum * 1e3 / frames as f64,
+            frames as f64 / wall,
+            error
+        );
     }
     Ok(())
 }

@@ -118,8 +118,11 @@ struct Params {
 @group(0) @binding(12) var<storage, read> temp1: array<u32>;
 @group(0) @binding(13) var<storage, read> temp2: array<u32>;
 @group(0) @binding(14) var<storage, read> temp3: array<u32>;
-// The same buffer as `tf`, seen as entries: its table (at word 0) in one load an entry.
+// The optics table, an entry in one exact load (`table.rs`): by default the same buffer
+// as `tf`, seen as entries (its table is at word 0). For `TableStorage::Texture` the host
+// replaces these two lines with a texture of 1024 entries a row and its `textureLoad`.
 @group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
+fn table_entry(i: u32) -> vec4<f32> { return tf_table[i]; }
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;
@@ -194,10 +197,6 @@ struct Brick {
     // one (z, w).
     decode: vec4<f32>,
 };
-
-fn table_entry(i: u32) -> vec4<f32> {
-    return tf_table[i];
-}
 
 // `Table::lookup`: linear interpolation over the clamped table position.
 fn lookup(v: f32) -> vec4<f32> {

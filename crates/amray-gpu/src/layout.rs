@@ -1,6 +1,6 @@
 //! Flattening for the shader: the kD-tree as words and planes, block records, where each
-//! brick lives in the brick storage buffers, and the per-transfer-function words (table,
-//! pruned subtrees, invisible macrocells).
+//! brick lives in the brick storage buffers, and the per-transfer-function words (table
+//! entries, pruned subtrees, invisible macrocells).
 //!
 //! Bricks live in storage buffers of 32-bit words, in the renderer's [`BrickFormat`]
 //! (f32 samples, or a per-brick f16 quantisation two samples per word), not a 3D texture
@@ -15,16 +15,17 @@
 //! slabs along z, filled 3–45% of the atlas's volume over atlas edges of 64 to 2048, so
 //! an atlas would take 2 to 30 times the bricks' memory without a better packer; an exact
 //! `textureLoad` atlas would read the same numbers as these buffers.)
-//! The optics tables (colormap, the physical model's colour table) are words in a
-//! buffer too, not 1D textures, for the same reason: the shader interpolates between
-//! entries exactly as `Table::lookup` and `ColourTable::lookup` do. No format here needs
-//! `FLOAT32_FILTERABLE`, so no adapter needs a fallback for it.
+//! The optics tables (colormap, the physical model's colour table) are a texture read
+//! with `textureLoad`, or words of the transfer-function buffer (`table.rs`); either way
+//! the shader interpolates between exact entries as `Table::lookup` and
+//! `ColourTable::lookup` do. Nothing samples through a filter, so no format here needs
+//! `FLOAT32_FILTERABLE`, and no adapter needs a fallback for it.
 
 use amray::brick::Bricks;
 use amray::optics::Optics;
 use amray::partition::{Node, Partition};
 
-use crate::{BrickFormat, Error, Result};
+use crate::{BrickFormat, Error, Result, TableStorage};
 
 /// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
 /// The shader reads the buffer as vec4s: a node is one, a block record four.
@@ -195,7 +196,10 @@ impl Layout {
 /// The per-transfer-function words and where their parts start.
 #[derive(Debug)]
 pub(crate) struct TfWords {
+    /// The table (where it is read from this buffer), node flags and macrocell flags.
     pub words: Vec<u32>,
+    /// The optics table's entries (`table_len` of them).
+    pub entries: Vec<[f32; 4]>,
     pub table_len: u32,
     pub table_lo: f32,
     pub table_inv_span: f32,
@@ -206,12 +210,14 @@ pub(crate) struct TfWords {
 }
 
 impl TfWords {
-    /// Compile `optics` over the bricks it samples (in its value space).
+    /// Compile `optics` over the bricks it samples (in its value space); the words
+    /// begin with the table where the shader reads it from them.
     pub fn new(
         part: &Partition,
         bricks: &Bricks,
         optics: &Optics,
         layout: &Layout,
+        table: TableStorage,
     ) -> Result<TfWords> {
         let (entries, table_lo, table_inv_span): (Vec<[f32; 4]>, f32, f32) = match optics {
             Optics::Projection => (vec![[0.0; 4]; 2], 0.0, 0.0),
@@ -238,8 +244,10 @@ impl TfWords {
         // The CPU renderer's pruning: subtrees whose every block is invisible.
         let pruned = part.subtree_all(|b| invisible_block[b as usize]);
         let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
-        for e in &entries {
-            words.extend(e.map(f32::to_bits));
+        if table == TableStorage::Buffer {
+            for e in &entries {
+                words.extend(e.map(f32::to_bits));
+            }
         }
         let node_flag_base = words.len() as u32;
         words.extend(pruned.iter().map(|&p| p as u32));
@@ -255,6 +263,7 @@ impl TfWords {
         Ok(TfWords {
             words,
             table_len: entries.len() as u32,
+            entries,
             table_lo,
             table_inv_span,
             node_flag_base,

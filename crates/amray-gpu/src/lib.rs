@@ -6,7 +6,9 @@
 //!   an [`amray::Image`] and [`amray::render::RenderStats`].
 //! - Bricks live in storage buffers (see `layout` for why not a texture atlas), split
 //!   over up to four bindings when a field exceeds one binding; the kD-tree is flattened
-//!   into words and planes and traversed per pixel with a fixed stack.
+//!   into words and planes and traversed per pixel with a fixed stack; the optics table
+//!   is a texture ([`TableStorage`]), its entries read exactly and interpolated as on
+//!   the CPU.
 //! - Bricks are f32 by default, or f16 ([`BrickFormat`], [`GpuOptions::bricks`]): half
 //!   the brick memory, each sample quantised within its brick's range, so that every
 //!   decoded sample is within `2^-12 (1 + 2^-10)` of its brick's range (plus `2^-23` of
@@ -26,9 +28,11 @@ mod format;
 mod layout;
 mod renderer;
 mod shader;
+mod table;
 mod timer;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;
 pub use renderer::{GpuOptions, GpuRenderer, UploadStats};
+pub use table::TableStorage;

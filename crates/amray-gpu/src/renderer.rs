@@ -22,7 +22,8 @@ use amray::{Centering, Hierarchy, Image};
 
 use crate::context::{ErrorScopes, GpuContext};
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
-use crate::shader::{Params, Pipelines, STORAGE_BINDINGS, Specialisation, Variant};
+use crate::shader::{Params, Pipelines, Specialisation, TABLE_BINDING, Variant, storage_bindings};
+use crate::table::{TableStorage, TableTexture};
 use crate::timer::KernelTimer;
 use crate::{BrickFormat, Error, Result};
 
@@ -46,6 +47,9 @@ pub struct GpuOptions {
     /// Workgroup edges in pixels, x and y; `None`: 8 × 8. Images do not depend on it
     /// (every pixel is cast alone); speed does, differently per GPU.
     pub workgroup: Option<[u32; 2]>,
+    /// Where the optics table is read from: the transfer-function buffer (the default)
+    /// or a texture. Images do not depend on it; speed may, per GPU.
+    pub table: TableStorage,
 }
 
 /// What the renderer has moved to the GPU so far.
@@ -79,6 +83,8 @@ struct TfState {
     optics: Optics,
     words: TfWords,
     buffer: wgpu::Buffer,
+    /// The table as a texture, for [`TableStorage::Texture`].
+    texture: Option<TableTexture>,
 }
 
 /// Per-size output buffers.
@@ -98,6 +104,7 @@ pub struct GpuRenderer {
     layout: Layout,
     /// Workgroup edges in pixels.
     wg: [u32; 2],
+    table: TableStorage,
     f64: bool,
     pipelines: Pipelines,
     frame: wgpu::Buffer,
@@ -158,12 +165,13 @@ impl GpuRenderer {
     ) -> Result<GpuRenderer> {
         let limits = ctx.device.limits();
         let adapter = ctx.report.name.clone();
-        if limits.max_storage_buffers_per_shader_stage < STORAGE_BINDINGS {
+        let storage = storage_bindings(options.table);
+        if limits.max_storage_buffers_per_shader_stage < storage {
             return Err(Error::Limit {
                 adapter,
                 what: "max_storage_buffers_per_shader_stage",
                 have: limits.max_storage_buffers_per_shader_stage as u64,
-                need: STORAGE_BINDINGS as u64,
+                need: storage as u64,
             });
         }
         let binding_bytes = limits
@@ -206,6 +214,7 @@ impl GpuRenderer {
                 workgroup: wg,
                 chunks: layout.chunk_len.len(),
                 format: layout.format,
+                table: options.table,
             },
         )?;
 
@@ -240,6 +249,7 @@ impl GpuRenderer {
             ctx,
             layout,
             wg,
+            table: options.table,
             f64,
             pipelines,
             frame,
@@ -414,7 +424,7 @@ impl GpuRenderer {
     /// The per-transfer-function words of `optics`: compiled and uploaded unless the
     /// last frame's optics were equal; the buffer is replaced only when it is too small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
-        let old = match self.tf.take() {
+        let mut old = match self.tf.take() {
             Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),
             old => old,
         };
@@ -423,8 +433,10 @@ impl GpuRenderer {
             self.cpu.bricks(optics),
             optics,
             &self.layout,
+            self.table,
         )?;
         let bytes: &[u8] = bytemuck::cast_slice(&words.words);
+        let old_texture = old.as_mut().and_then(|o| o.texture.take());
         let buffer = match old {
             Some(old) if old.buffer.size() >= bytes.len() as u64 => old.buffer,
             old => {
@@ -442,10 +454,22 @@ impl GpuRenderer {
             }
         };
         self.ctx.queue.write_buffer(&buffer, 0, bytes);
+        if let Some(t) = old_texture {
+            self.uploads.gpu_bytes -= t.bytes();
+        }
+        let texture = match self.table {
+            TableStorage::Buffer => None,
+            TableStorage::Texture => {
+                let t = TableTexture::new(&self.ctx.device, &self.ctx.queue, &words.entries)?;
+                self.uploads.gpu_bytes += t.bytes();
+                Some(t)
+            }
+        };
         let state = self.tf.insert(TfState {
             optics: optics.clone(),
             words,
             buffer,
+            texture,
         });
         Ok(&state.words)
     }
@@ -652,8 +676,11 @@ impl GpuRenderer {
             },
         ];
         entries.push(wgpu::BindGroupEntry {
-            binding: 7 + 2 * BRICK_BINDINGS,
-            resource: tf.buffer.as_entire_binding(),
+            binding: TABLE_BINDING,
+            resource: match &tf.texture {
+                Some(t) => wgpu::BindingResource::TextureView(&t.view),
+                None => tf.buffer.as_entire_binding(),
+            },
         });
         for (first, set) in [(7, Some(set)), (7 + BRICK_BINDINGS, second)] {
             for i in 0..BRICK_BINDINGS {

@@ -9,12 +9,24 @@
 
 use crate::context::checked;
 use crate::layout::BRICK_BINDINGS;
+use crate::table::{TEXTURE_ROW, TableStorage};
 use crate::{BrickFormat, Result};
 
 /// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
 /// bindings of the primary field and four of the second one, and tf again as table
-/// entries).
-pub(crate) const STORAGE_BINDINGS: u32 = 6 + 2 * BRICK_BINDINGS;
+/// entries unless the table is a texture).
+pub(crate) fn storage_bindings(table: TableStorage) -> u32 {
+    5 + 2 * BRICK_BINDINGS + (table == TableStorage::Buffer) as u32
+}
+
+/// The binding of the optics table.
+pub(crate) const TABLE_BINDING: u32 = 7 + 2 * BRICK_BINDINGS;
+
+/// The shader's table declaration and read for [`TableStorage::Buffer`], as written in
+/// the source.
+const TABLE_FROM_BUFFER: &str =
+    "@group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
+fn table_entry(i: u32) -> vec4<f32> { return tf_table[i]; }";
 
 /// The shader's `Params` uniform (checked against the WGSL by the test below).
 #[repr(C)]
@@ -51,6 +63,7 @@ pub(crate) struct Specialisation {
     /// Brick bindings the field uses (1 to [`BRICK_BINDINGS`]).
     pub chunks: usize,
     pub format: BrickFormat,
+    pub table: TableStorage,
 }
 
 impl Specialisation {
@@ -86,6 +99,18 @@ impl Specialisation {
                 "const F16: bool = false;",
                 &format!("const F16: bool = {};", self.format == BrickFormat::F16),
             )
+            .replace(TABLE_FROM_BUFFER, &self.table_source())
+    }
+
+    fn table_source(&self) -> String {
+        match self.table {
+            TableStorage::Buffer => TABLE_FROM_BUFFER.into(),
+            TableStorage::Texture => format!(
+                "@group(0) @binding(15) var tf_table: texture_2d<f32>;\n\
+                 fn table_entry(i: u32) -> vec4<f32> {{ \
+                 return textureLoad(tf_table, vec2<u32>(i % {TEXTURE_ROW}u, i / {TEXTURE_ROW}u), 0); }}"
+            ),
+        }
     }
 }
 
@@ -135,7 +160,7 @@ pub(crate) struct Pipelines {
 impl Pipelines {
     /// Compile `spec`'s source and lay out its bindings: two uniforms (frame reals,
     /// `Params`), planes, words and tf (read), pixels and stats (written), then the
-    /// brick bindings of both fields (read).
+    /// brick bindings of both fields (read), then the optics table.
     pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Result<Pipelines> {
         let module = checked(device, "shader compilation", || {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -152,7 +177,19 @@ impl Pipelines {
             storage_entry(6, false),
         ]);
         entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
-        entries.push(storage_entry(7 + 2 * BRICK_BINDINGS, true));
+        entries.push(match spec.table {
+            TableStorage::Buffer => storage_entry(TABLE_BINDING, true),
+            TableStorage::Texture => wgpu::BindGroupLayoutEntry {
+                binding: TABLE_BINDING,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+        });
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
             entries: &entries,
@@ -209,8 +246,8 @@ impl Pipelines {
 
 #[cfg(test)]
 mod tests {
-    use super::{Params, Specialisation};
-    use crate::BrickFormat;
+    use super::{Params, Specialisation, TABLE_FROM_BUFFER};
+    use crate::{BrickFormat, TableStorage};
 
     /// Every text constant the host writes is found in the source (a renamed or
     /// reformatted line would silently keep its default), and the result parses.
@@ -222,9 +259,14 @@ mod tests {
             workgroup: [16, 4],
             chunks: 2,
             format: BrickFormat::F16,
+            table: TableStorage::Texture,
         }
         .source();
+        let written = include_str!("../shaders/raycast.wgsl");
+        assert_eq!(written.matches(TABLE_FROM_BUFFER).count(), 1);
+        assert!(!source.contains(TABLE_FROM_BUFFER));
         for line in [
+            "var tf_table: texture_2d<f32>;",
             "alias real = f32;",
             "const STACK: u32 = 7u;",
             "const WG_X: u32 = 16u;",

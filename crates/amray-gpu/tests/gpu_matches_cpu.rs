@@ -16,7 +16,7 @@ use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Centering, Hierarchy, Image};
-use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer};
+use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer, TableStorage};
 
 const SIZE: u32 = 96;
 /// f32 bricks: the GPU reads the CPU's samples exactly.
@@ -490,31 +490,44 @@ fn frames_report_their_kernel_time() {
     );
 }
 
+/// A 37 × 29 overview of data1's density through `tf` with `options`: radiance,
+/// transmittance and samples, to compare renderers bit for bit (`None`: no adapter).
+type Frame = (Vec<[f32; 3]>, Vec<[f32; 3]>, u64);
+
+fn frame_with(h: &Hierarchy, tf: &TransferFunction, options: GpuOptions) -> Option<Frame> {
+    let ctx = context()?;
+    let cam = Camera::overview(h.geometry(), 40.0);
+    let cpu = CpuRenderer::new(h, "density").unwrap();
+    let mut gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
+    let optics = gpu.optics(tf).unwrap();
+    let (img, stats) = gpu
+        .render(&cam, 37, 29, &optics, &RenderOptions::default())
+        .unwrap();
+    assert!(img.radiance().iter().flatten().any(|&v| v > 0.0));
+    Some((
+        img.radiance().to_vec(),
+        img.transmittance().to_vec(),
+        stats.samples,
+    ))
+}
+
 /// The workgroup shape changes nothing in the image (pixels are cast alone) nor in the
 /// sample counts; a shape beyond the adapter's limits is a typed error.
 #[test]
 fn workgroup_shape_does_not_change_the_image() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
-    let cam = Camera::overview(h.geometry(), 40.0);
-    let opts = RenderOptions::default();
     let tf = tfs()[1].1.clone();
-    let mut frames = Vec::new();
-    for workgroup in [None, Some([16, 4]), Some([5, 3])] {
-        let Some(ctx) = context() else { return };
-        let cpu = CpuRenderer::new(&h, "density").unwrap();
-        let options = GpuOptions {
-            workgroup,
-            ..GpuOptions::default()
-        };
-        let mut gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
-        let optics = gpu.optics(&tf).unwrap();
-        let (img, stats) = gpu.render(&cam, 37, 29, &optics, &opts).unwrap();
-        frames.push((
-            img.radiance().to_vec(),
-            img.transmittance().to_vec(),
-            stats.samples,
-        ));
-    }
+    let frames: Option<Vec<Frame>> = [None, Some([16, 4]), Some([5, 3])]
+        .into_iter()
+        .map(|workgroup| {
+            let options = GpuOptions {
+                workgroup,
+                ..GpuOptions::default()
+            };
+            frame_with(&h, &tf, options)
+        })
+        .collect();
+    let Some(frames) = frames else { return };
     assert!(frames[0].2 > 0);
     assert!(
         frames.iter().all(|f| f == &frames[0]),
@@ -529,6 +542,35 @@ fn workgroup_shape_does_not_change_the_image() {
     };
     let err = GpuRenderer::with_options(ctx, cpu, options).unwrap_err();
     assert!(matches!(err, Error::Unsupported { .. }), "{err}");
+}
+
+/// The optics table read from a texture gives the image of the table read from the
+/// buffer, bit for bit: a colormap (1024 entries, one texture row) and a physical colour
+/// table of 3000 entries (three rows, so that look-ups cross rows).
+#[test]
+fn table_storage_does_not_change_the_image() {
+    let h = hierarchy(Preset::Data1, Centering::Cell);
+    let long_table = TransferFunction::Physical(PhysicalTf {
+        emission_scale: 500.0,
+        absorption_scale: 500.0,
+        temperature_range: [1e2, 1e6],
+        table_size: 3000,
+        ..PhysicalTf::default()
+    });
+    for tf in [tfs()[1].1.clone(), long_table] {
+        let buffer = GpuOptions {
+            table: TableStorage::Buffer,
+            ..GpuOptions::default()
+        };
+        let texture = GpuOptions {
+            table: TableStorage::Texture,
+            ..GpuOptions::default()
+        };
+        let (Some(a), Some(b)) = (frame_with(&h, &tf, buffer), frame_with(&h, &tf, texture)) else {
+            return;
+        };
+        assert!(a == b, "images differ by table storage");
+    }
 }
 
 /// A field split over several bindings renders as one, with either brick format.
