@@ -39,7 +39,7 @@ for bricks in f32 f16; do
   echo "bench exit $?"
 done
 
-echo "== sweep: workgroup x ray set-up x bricks x table, ${PRESET:-data3} at 760x700"
+echo "== sweep: workgroup x ray set-up x bricks x storage, ${PRESET:-data3} at 760x700"
 timeout 120 .devbin/gpu_sweep "${PRESET:-data3}" 760 700 "${SWEEP_FRAMES:-10}" >"$OUT/sweep.txt" 2>&1
 echo "sweep exit $?"
 cat "$OUT/sweep.txt"

@@ -1,8 +1,8 @@
 //! The GPU renderer's tuning knobs on one preset and size, for a first look at a new GPU:
-//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and (for f32 bricks and the
-//! adapter's ray set-up) the optics table in a texture or in the buffer. Prints one line
-//! per combination (kernel time from GPU timestamps, best and mean, and the end-to-end
-//! frame rate) and checks each image against the first combination's.
+//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and bricks and optics table
+//! in textures or in storage buffers. Prints one line per combination (kernel time from
+//! GPU timestamps, best and mean, and the end-to-end frame rate) and checks each image
+//! against the first combination's.
 //!
 //! `cargo run --release -p amray-gpu --example gpu_sweep -- data3 760 700 10`
 
@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use amray::render::{CpuRenderer, RenderOptions, bench_view};
 use amray::synth::{Preset, SynthOptions};
-use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer, TableStorage};
+use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage};
 
 const WORKGROUPS: [[u32; 2]; 6] = [[8, 8], [16, 8], [8, 4], [16, 16], [32, 4], [32, 2]];
 
@@ -29,26 +29,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let camera = bench_view::camera(h.geometry());
     let opts = RenderOptions::default();
-    println!("workgroup setup bricks   table | kernel best ms  mean ms | render fps | max diff");
-    // The table storage comes second so that a sweep cut short still compares it.
+    println!(
+        "workgroup setup bricks  in     table   | kernel best ms  mean ms | render fps | max diff"
+    );
+    // Storage comes early, so that a sweep cut short still compares it.
+    let (tex, buf) = (Storage::Texture, Storage::Buffer);
     let mut configs = Vec::new();
-    for (bricks, f32_setup, table) in [
-        (BrickFormat::F32, false, TableStorage::Texture),
-        (BrickFormat::F32, false, TableStorage::Buffer),
-        (BrickFormat::F32, true, TableStorage::Texture),
-        (BrickFormat::F16, false, TableStorage::Texture),
-        (BrickFormat::F16, true, TableStorage::Texture),
+    for (bricks, f32_setup, brick_storage, table, shapes) in [
+        (BrickFormat::F32, false, tex, tex, &WORKGROUPS[..]),
+        (BrickFormat::F32, false, buf, buf, &WORKGROUPS[..]),
+        (BrickFormat::F32, false, tex, buf, &WORKGROUPS[..2]),
+        (BrickFormat::F32, false, buf, tex, &WORKGROUPS[..2]),
+        (BrickFormat::F16, false, tex, tex, &WORKGROUPS[..]),
+        (BrickFormat::F16, false, buf, buf, &WORKGROUPS[..]),
+        (BrickFormat::F32, true, tex, tex, &WORKGROUPS[..]),
+        (BrickFormat::F16, true, tex, tex, &WORKGROUPS[..]),
     ] {
-        for workgroup in WORKGROUPS {
-            configs.push((bricks, f32_setup, workgroup, table));
+        for &workgroup in shapes {
+            configs.push((bricks, f32_setup, workgroup, brick_storage, table));
         }
     }
     let mut reference: Option<amray::Image> = None;
-    for (bricks, f32_setup, workgroup, table) in configs {
+    for (bricks, f32_setup, workgroup, brick_storage, table) in configs {
         let options = GpuOptions {
             bricks,
             f32_setup,
             workgroup: Some(workgroup),
+            brick_storage,
             table,
             ..GpuOptions::default()
         };
@@ -70,11 +77,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let image = image.ok_or("no frame rendered")?;
         let error = image.radiance_error(reference.get_or_insert_with(|| image.clone()));
         println!(
-            "{:>5}x{:<3} {:>5} {:>6} {:>7} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
+            "{:>5}x{:<3} {:>5} {:>6} {:>7} {:>7} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
             workgroup[0],
             workgroup[1],
             if gpu.uses_f64() { "f64" } else { "f32" },
             bricks.name(),
+            brick_storage.name(),
             table.name(),
             best * 1e3,
             sum * 1e3 / frames as f64,

@@ -108,7 +108,9 @@ struct Params {
 @group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
 // Per workgroup: samples taken and sample positions skipped.
 @group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
-// Brick words (see the head of this file for the two formats).
+// Brick words (see the head of this file for the two formats). Written here as storage
+// buffers; for `Storage::Texture` the host declares each as a `texture_2d_array<u32>` and
+// reads `x[i]` as `tex_word(x, i)` (`shader.rs`, `storage.rs`).
 @group(0) @binding(7) var<storage, read> data0: array<u32>;
 @group(0) @binding(8) var<storage, read> data1: array<u32>;
 @group(0) @binding(9) var<storage, read> data2: array<u32>;
@@ -118,11 +120,32 @@ struct Params {
 @group(0) @binding(12) var<storage, read> temp1: array<u32>;
 @group(0) @binding(13) var<storage, read> temp2: array<u32>;
 @group(0) @binding(14) var<storage, read> temp3: array<u32>;
-// The optics table, an entry in one exact load (`table.rs`): by default the same buffer
-// as `tf`, seen as entries (its table is at word 0). For `TableStorage::Texture` the host
-// replaces these two lines with a texture of 1024 entries a row and its `textureLoad`.
+// The optics table, an entry in one exact load. Written here as the same buffer as `tf`,
+// seen as entries (its table is then at word 0); for `Storage::Texture` the host declares
+// a `texture_2d_array<f32>` and reads `tf_table[i]` as `tex_entry(tf_table, i)`.
 @group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
-fn table_entry(i: u32) -> vec4<f32> { return tf_table[i]; }
+
+// Texel `i` of a linear texture (`storage.rs`): column, row, and layer by shifts that the
+// host replaces with the adapter's.
+const TEX_ROW_SHIFT: u32 = 11u;
+const TEX_LAYER_SHIFT: u32 = 25u;
+
+fn tex_at(i: u32) -> vec2<u32> {
+    let rows = (1u << (TEX_LAYER_SHIFT - TEX_ROW_SHIFT)) - 1u;
+    return vec2<u32>(i & ((1u << TEX_ROW_SHIFT) - 1u), (i >> TEX_ROW_SHIFT) & rows);
+}
+
+fn tex_word(t: texture_2d_array<u32>, i: u32) -> u32 {
+    return textureLoad(t, tex_at(i), i >> TEX_LAYER_SHIFT, 0).x;
+}
+
+fn tex_entry(t: texture_2d_array<f32>, i: u32) -> vec4<f32> {
+    return textureLoad(t, tex_at(i), i >> TEX_LAYER_SHIFT, 0);
+}
+
+fn table_entry(i: u32) -> vec4<f32> {
+    return tf_table[i];
+}
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;

@@ -32,8 +32,12 @@ pub struct AdapterReport {
     pub max_compute_workgroups_per_dimension: u32,
     /// Invocations per workgroup.
     pub max_compute_invocations_per_workgroup: u32,
-    /// Largest 3D texture edge (for comparison with a texture atlas).
-    pub max_texture_dimension_3d: u32,
+    /// Largest 2D texture edge, and layers in an array texture (the linear textures
+    /// that hold bricks and tables, `Storage::Texture`).
+    pub max_texture_dimension_2d: u32,
+    pub max_texture_array_layers: u32,
+    /// Sampled textures per shader stage.
+    pub max_sampled_textures_per_shader_stage: u32,
 }
 
 impl AdapterReport {
@@ -53,7 +57,9 @@ impl AdapterReport {
             max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
-            max_texture_dimension_3d: limits.max_texture_dimension_3d,
+            max_texture_dimension_2d: limits.max_texture_dimension_2d,
+            max_texture_array_layers: limits.max_texture_array_layers,
+            max_sampled_textures_per_shader_stage: limits.max_sampled_textures_per_shader_stage,
         }
     }
 }
@@ -69,13 +75,16 @@ impl std::fmt::Display for AdapterReport {
         writeln!(
             f,
             "limits:       storage binding {} B, buffer {} B, {} storage buffers/stage, \
-             {} workgroups/dim, {} invocations/workgroup, 3D texture {}",
+             {} workgroups/dim, {} invocations/workgroup, 2D texture {} x {} layers, \
+             {} sampled textures/stage",
             self.max_storage_buffer_binding_size,
             self.max_buffer_size,
             self.max_storage_buffers_per_shader_stage,
             self.max_compute_workgroups_per_dimension,
             self.max_compute_invocations_per_workgroup,
-            self.max_texture_dimension_3d
+            self.max_texture_dimension_2d,
+            self.max_texture_array_layers,
+            self.max_sampled_textures_per_shader_stage
         )
     }
 }

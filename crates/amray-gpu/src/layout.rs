@@ -1,31 +1,31 @@
 //! Flattening for the shader: the kD-tree as words and planes, block records, where each
-//! brick lives in the brick storage buffers, and the per-transfer-function words (table
+//! brick lives in the brick bindings, and the per-transfer-function words (table
 //! entries, pruned subtrees, invisible macrocells).
 //!
-//! Bricks live in storage buffers of 32-bit words, in the renderer's [`BrickFormat`]
-//! (f32 samples, or a per-brick f16 quantisation two samples per word), not a 3D texture
-//! atlas: the CPU renderer reads f32
-//! samples with its own nearest/trilinear arithmetic, and the GPU must reproduce those
-//! numbers to 1e-3 of the image maximum. A buffer read is exact, whereas hardware
-//! filtering works in reduced (often 8-bit) interpolation weights, R32Float is not
-//! filterable everywhere, and packing thousands of odd-sized bricks into a 3D atlas adds
-//! a bin-packing problem. Buffers also split naturally at the binding-size limit.
-//! (Measured with a shelf-packing prototype on the presets' bricks, 6 to 30 samples a
-//! side in 812 distinct shapes on data3: bricks sorted by depth and height, rows along x,
-//! slabs along z, filled 3–45% of the atlas's volume over atlas edges of 64 to 2048, so
-//! an atlas would take 2 to 30 times the bricks' memory without a better packer; an exact
-//! `textureLoad` atlas would read the same numbers as these buffers.)
-//! The optics tables (colormap, the physical model's colour table) are a texture read
-//! with `textureLoad`, or words of the transfer-function buffer (`table.rs`); either way
-//! the shader interpolates between exact entries as `Table::lookup` and
-//! `ColourTable::lookup` do. Nothing samples through a filter, so no format here needs
-//! `FLOAT32_FILTERABLE`, and no adapter needs a fallback for it.
+//! Bricks are arrays of 32-bit words, in the renderer's [`BrickFormat`] (f32 samples, or
+//! a per-brick f16 quantisation two samples per word), held by up to four bindings per
+//! field: linear textures or storage buffers (`storage.rs`, `chunk.rs`), the same words
+//! at the same indices either way. Not a 3D texture atlas with hardware filtering: the
+//! CPU renderer reads f32 samples with its own nearest/trilinear arithmetic, and the GPU
+//! must reproduce those numbers to 1e-3 of the image maximum. An exact read does that,
+//! whereas hardware filtering works in reduced (often 8-bit) interpolation weights,
+//! R32Float is not filterable everywhere, and packing thousands of odd-sized bricks into
+//! a 3D atlas adds a bin-packing problem. (Measured with a shelf-packing prototype on
+//! the presets' bricks, 6 to 30 samples a side in 812 distinct shapes on data3: bricks
+//! sorted by depth and height, rows along x, slabs along z, filled 3–45% of the atlas's
+//! volume over atlas edges of 64 to 2048, so an atlas would take 2 to 30 times the
+//! bricks' memory without a better packer.)
+//! The optics tables (colormap, the physical model's colour table) are a texture too, or
+//! words of the transfer-function buffer; either way the shader interpolates between
+//! exact entries as `Table::lookup` and `ColourTable::lookup` do. Nothing samples
+//! through a filter, so no format here needs `FLOAT32_FILTERABLE`, and no adapter needs
+//! a fallback for it.
 
 use amray::brick::Bricks;
 use amray::optics::Optics;
 use amray::partition::{Node, Partition};
 
-use crate::{BrickFormat, Error, Result, TableStorage};
+use crate::{BrickFormat, Error, Result, Storage};
 
 /// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
 /// The shader reads the buffer as vec4s: a node is one, a block record four.
@@ -217,7 +217,7 @@ impl TfWords {
         bricks: &Bricks,
         optics: &Optics,
         layout: &Layout,
-        table: TableStorage,
+        table: Storage,
     ) -> Result<TfWords> {
         let (entries, table_lo, table_inv_span): (Vec<[f32; 4]>, f32, f32) = match optics {
             Optics::Projection => (vec![[0.0; 4]; 2], 0.0, 0.0),
@@ -244,7 +244,7 @@ impl TfWords {
         // The CPU renderer's pruning: subtrees whose every block is invisible.
         let pruned = part.subtree_all(|b| invisible_block[b as usize]);
         let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
-        if table == TableStorage::Buffer {
+        if table == Storage::Buffer {
             for e in &entries {
                 words.extend(e.map(f32::to_bits));
             }

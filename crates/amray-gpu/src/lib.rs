@@ -4,11 +4,12 @@
 //! - [`GpuRenderer`] mirrors [`amray::render::CpuRenderer`]: built once per field
 //!   (partition, bricks), then `render(camera, width, height, optics, options)` returns
 //!   an [`amray::Image`] and [`amray::render::RenderStats`].
-//! - Bricks live in storage buffers (see `layout` for why not a texture atlas), split
-//!   over up to four bindings when a field exceeds one binding; the kD-tree is flattened
-//!   into words and planes and traversed per pixel with a fixed stack; the optics table
-//!   is a texture ([`TableStorage`]), its entries read exactly and interpolated as on
-//!   the CPU.
+//! - Bricks live in linear textures (exact `textureLoad`s of words; or storage buffers,
+//!   [`Storage`], [`GpuOptions::brick_storage`]; see `layout` for why not a filtered 3D
+//!   atlas), split over up to four bindings when a field exceeds one; the kD-tree is
+//!   flattened into words and planes and traversed per pixel with a fixed stack; the
+//!   optics table is a texture too, its entries read exactly and interpolated as on the
+//!   CPU.
 //! - Bricks are f32 by default, or f16 ([`BrickFormat`], [`GpuOptions::bricks`]): half
 //!   the brick memory, each sample quantised within its brick's range, so that every
 //!   decoded sample is within `2^-12 (1 + 2^-10)` of its brick's range (plus `2^-23` of
@@ -22,17 +23,18 @@
 //! Tests compare against the CPU renderer on whatever adapter exists (Mesa lavapipe in
 //! CI), and skip with a note when there is none unless `AMRAY_REQUIRE_GPU=1`.
 
+mod chunk;
 mod context;
 mod error;
 mod format;
 mod layout;
 mod renderer;
 mod shader;
-mod table;
+mod storage;
 mod timer;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;
 pub use renderer::{GpuOptions, GpuRenderer, UploadStats};
-pub use table::TableStorage;
+pub use storage::Storage;

@@ -20,10 +20,13 @@ use amray::optics::{Optics, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions, RenderStats};
 use amray::{Centering, Hierarchy, Image};
 
+use crate::chunk::Chunk;
 use crate::context::{ErrorScopes, GpuContext};
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
-use crate::shader::{Params, Pipelines, Specialisation, TABLE_BINDING, Variant, storage_bindings};
-use crate::table::{TableStorage, TableTexture};
+use crate::shader::{
+    FIRST_BRICK_BINDING, Params, Pipelines, Specialisation, TABLE_BINDING, Variant, binding_counts,
+};
+use crate::storage::{LinearTexture, Storage, TextureShape};
 use crate::timer::KernelTimer;
 use crate::{BrickFormat, Error, Result};
 
@@ -47,9 +50,15 @@ pub struct GpuOptions {
     /// Workgroup edges in pixels, x and y; `None`: 8 × 8. Images do not depend on it
     /// (every pixel is cast alone); speed does, differently per GPU.
     pub workgroup: Option<[u32; 2]>,
-    /// Where the optics table is read from: the transfer-function buffer (the default)
-    /// or a texture. Images do not depend on it; speed may, per GPU.
-    pub table: TableStorage,
+    /// Where bricks are read from: linear textures (the default) or storage buffers.
+    /// Images do not depend on it; speed may, per GPU.
+    pub brick_storage: Storage,
+    /// Where the optics table is read from: a texture (the default) or the
+    /// transfer-function buffer. Images do not depend on it; speed may, per GPU.
+    pub table: Storage,
+    /// Texture layers of at most this many rows (of 2048 texels; below the adapter's
+    /// limit): to exercise fields that span several layers.
+    pub max_texture_rows: Option<u32>,
 }
 
 /// What the renderer has moved to the GPU so far.
@@ -72,7 +81,7 @@ struct BrickSet {
     /// Which [`Bricks`](amray::brick::Bricks) of the CPU renderer these are: its address
     /// (the CPU renderer builds each field's bricks once and never moves them).
     key: usize,
-    chunks: Vec<wgpu::Buffer>,
+    chunks: Vec<Chunk>,
     resident: Vec<bool>,
 }
 
@@ -83,8 +92,8 @@ struct TfState {
     optics: Optics,
     words: TfWords,
     buffer: wgpu::Buffer,
-    /// The table as a texture, for [`TableStorage::Texture`].
-    texture: Option<TableTexture>,
+    /// The table as a texture, for [`Storage::Texture`].
+    texture: Option<LinearTexture>,
 }
 
 /// Per-size output buffers.
@@ -104,15 +113,18 @@ pub struct GpuRenderer {
     layout: Layout,
     /// Workgroup edges in pixels.
     wg: [u32; 2],
-    table: TableStorage,
+    brick_storage: Storage,
+    table: Storage,
+    /// How linear textures map indices to texels.
+    shape: TextureShape,
     f64: bool,
     pipelines: Pipelines,
     frame: wgpu::Buffer,
     params: wgpu::Buffer,
     planes: wgpu::Buffer,
     words: wgpu::Buffer,
-    /// A 4-byte buffer bound to brick bindings the dataset does not use.
-    dummy: wgpu::Buffer,
+    /// A one-word chunk bound to brick bindings the dataset does not use.
+    dummy: Chunk,
     /// The last transfer function's words, and the optics they were compiled from.
     tf: Option<TfState>,
     /// Bricks uploaded so far, per field and value space (the renderer's field linear
@@ -165,19 +177,36 @@ impl GpuRenderer {
     ) -> Result<GpuRenderer> {
         let limits = ctx.device.limits();
         let adapter = ctx.report.name.clone();
-        let storage = storage_bindings(options.table);
-        if limits.max_storage_buffers_per_shader_stage < storage {
-            return Err(Error::Limit {
-                adapter,
-                what: "max_storage_buffers_per_shader_stage",
-                have: limits.max_storage_buffers_per_shader_stage as u64,
-                need: storage as u64,
-            });
+        let (buffers, textures) = binding_counts(options.brick_storage, options.table);
+        for (what, have, need) in [
+            (
+                "max_storage_buffers_per_shader_stage",
+                limits.max_storage_buffers_per_shader_stage,
+                buffers,
+            ),
+            (
+                "max_sampled_textures_per_shader_stage",
+                limits.max_sampled_textures_per_shader_stage,
+                textures,
+            ),
+        ] {
+            if have < need {
+                return Err(Error::Limit {
+                    adapter,
+                    what,
+                    have: have as u64,
+                    need: need as u64,
+                });
+            }
         }
-        let binding_bytes = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size)
-            .min(options.max_binding_bytes.unwrap_or(u64::MAX));
+        let shape = TextureShape::new(&limits, options.max_texture_rows);
+        let binding_bytes = match options.brick_storage {
+            Storage::Buffer => limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size),
+            Storage::Texture => shape.capacity().saturating_mul(4),
+        }
+        .min(options.max_binding_bytes.unwrap_or(u64::MAX));
         let layout = Layout::new(
             cpu.partition(),
             cpu.bricks(&Optics::Projection),
@@ -214,7 +243,9 @@ impl GpuRenderer {
                 workgroup: wg,
                 chunks: layout.chunk_len.len(),
                 format: layout.format,
+                bricks: options.brick_storage,
                 table: options.table,
+                shape,
             },
         )?;
 
@@ -236,7 +267,8 @@ impl GpuRenderer {
         let params = buffer("params", std::mem::size_of::<Params>() as u64, uniform);
         let planes = buffer("planes", (layout.planes.len() * real) as u64, storage);
         let words = buffer("words", layout.words.len() as u64 * 4, storage);
-        let dummy = buffer("dummy", 16, storage);
+        let dummy = Chunk::new(device, options.brick_storage, shape, "dummy", 1)?;
+        gpu_bytes += dummy.bytes();
         ctx.queue
             .write_buffer(&planes, 0, &real_bytes(&layout.planes, f64));
         ctx.queue
@@ -249,7 +281,9 @@ impl GpuRenderer {
             ctx,
             layout,
             wg,
+            brick_storage: options.brick_storage,
             table: options.table,
+            shape,
             f64,
             pipelines,
             frame,
@@ -346,23 +380,14 @@ impl GpuRenderer {
             None => {
                 let device = &self.ctx.device;
                 let label = if second { "second" } else { "primary" };
-                let chunks = self
-                    .layout
-                    .chunk_len
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &len)| {
-                        let size = (len * 4).max(16).next_multiple_of(16);
-                        self.uploads.gpu_bytes += size;
-                        self.uploads.brick_gpu_bytes += size;
-                        device.create_buffer(&wgpu::BufferDescriptor {
-                            label: Some(&format!("bricks {label} {i}")),
-                            size,
-                            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                            mapped_at_creation: false,
-                        })
-                    })
-                    .collect();
+                let mut chunks = Vec::with_capacity(self.layout.chunk_len.len());
+                for (i, &len) in self.layout.chunk_len.iter().enumerate() {
+                    let label = format!("bricks {label} {i}");
+                    let chunk = Chunk::new(device, self.brick_storage, self.shape, &label, len)?;
+                    self.uploads.gpu_bytes += chunk.bytes();
+                    self.uploads.brick_gpu_bytes += chunk.bytes();
+                    chunks.push(chunk);
+                }
                 self.sets.push(BrickSet {
                     key,
                     chunks,
@@ -399,13 +424,12 @@ impl GpuRenderer {
                     _ => break,
                 }
             }
-            let bytes: &[u8] = bytemuck::cast_slice(&staged);
-            self.ctx.queue.write_buffer(
-                &set.chunks[chunk as usize],
-                self.layout.places[first].offset * 4,
-                bytes,
+            set.chunks[chunk as usize].write(
+                &self.ctx.queue,
+                self.layout.places[first].offset,
+                &staged,
             );
-            self.uploads.bytes += bytes.len() as u64;
+            self.uploads.bytes += staged.len() as u64 * 4;
             i = j + 1;
         }
         self.ctx.queue.submit([]);
@@ -458,9 +482,18 @@ impl GpuRenderer {
             self.uploads.gpu_bytes -= t.bytes();
         }
         let texture = match self.table {
-            TableStorage::Buffer => None,
-            TableStorage::Texture => {
-                let t = TableTexture::new(&self.ctx.device, &self.ctx.queue, &words.entries)?;
+            Storage::Buffer => None,
+            Storage::Texture => {
+                let entries = &words.entries;
+                let t = LinearTexture::new(
+                    &self.ctx.device,
+                    self.shape,
+                    "optics table",
+                    wgpu::TextureFormat::Rgba32Float,
+                    16,
+                    entries.len() as u64,
+                )?;
+                t.write(&self.ctx.queue, 0, bytemuck::cast_slice(entries));
                 self.uploads.gpu_bytes += t.bytes();
                 Some(t)
             }
@@ -682,14 +715,15 @@ impl GpuRenderer {
                 None => tf.buffer.as_entire_binding(),
             },
         });
-        for (first, set) in [(7, Some(set)), (7 + BRICK_BINDINGS, second)] {
+        let first = FIRST_BRICK_BINDING;
+        for (first, set) in [(first, Some(set)), (first + BRICK_BINDINGS, second)] {
             for i in 0..BRICK_BINDINGS {
-                let buf = set
+                let chunk = set
                     .and_then(|s| s.chunks.get(i as usize))
                     .unwrap_or(&self.dummy);
                 entries.push(wgpu::BindGroupEntry {
                     binding: first + i,
-                    resource: buf.as_entire_binding(),
+                    resource: chunk.binding(),
                 });
             }
         }

@@ -9,24 +9,32 @@
 
 use crate::context::checked;
 use crate::layout::BRICK_BINDINGS;
-use crate::table::{TEXTURE_ROW, TableStorage};
+use crate::storage::{Storage, TextureShape};
 use crate::{BrickFormat, Result};
 
-/// Storage buffers the shader binds (planes, words, tf, pixels, stats, four brick
-/// bindings of the primary field and four of the second one, and tf again as table
-/// entries unless the table is a texture).
-pub(crate) fn storage_bindings(table: TableStorage) -> u32 {
-    5 + 2 * BRICK_BINDINGS + (table == TableStorage::Buffer) as u32
-}
+/// The brick bindings' names in the shader: the primary field's, then the second one's.
+const BRICK_NAMES: [&str; 2 * BRICK_BINDINGS as usize] = [
+    "data0", "data1", "data2", "data3", "temp0", "temp1", "temp2", "temp3",
+];
+
+/// The first brick binding (`data0`); the second field's follow the primary's.
+pub(crate) const FIRST_BRICK_BINDING: u32 = 7;
 
 /// The binding of the optics table.
-pub(crate) const TABLE_BINDING: u32 = 7 + 2 * BRICK_BINDINGS;
+pub(crate) const TABLE_BINDING: u32 = FIRST_BRICK_BINDING + 2 * BRICK_BINDINGS;
 
-/// The shader's table declaration and read for [`TableStorage::Buffer`], as written in
-/// the source.
-const TABLE_FROM_BUFFER: &str =
-    "@group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
-fn table_entry(i: u32) -> vec4<f32> { return tf_table[i]; }";
+/// Storage buffers and textures the shader binds: planes, words, tf, pixels and stats
+/// are buffers; the eight brick bindings and the table are what `bricks` and `table` say.
+pub(crate) fn binding_counts(bricks: Storage, table: Storage) -> (u32, u32) {
+    let mut counts = (5, 0);
+    for (n, s) in [(2 * BRICK_BINDINGS, bricks), (1, table)] {
+        match s {
+            Storage::Buffer => counts.0 += n,
+            Storage::Texture => counts.1 += n,
+        }
+    }
+    counts
+}
 
 /// The shader's `Params` uniform (checked against the WGSL by the test below).
 #[repr(C)]
@@ -63,14 +71,17 @@ pub(crate) struct Specialisation {
     /// Brick bindings the field uses (1 to [`BRICK_BINDINGS`]).
     pub chunks: usize,
     pub format: BrickFormat,
-    pub table: TableStorage,
+    /// Where bricks and the optics table are read from, and the adapter's texture shape.
+    pub bricks: Storage,
+    pub table: Storage,
+    pub shape: TextureShape,
 }
 
 impl Specialisation {
     /// The WGSL source with these constants.
     pub fn source(&self) -> String {
         let [wx, wy] = self.workgroup;
-        include_str!("../shaders/raycast.wgsl")
+        let mut source = include_str!("../shaders/raycast.wgsl")
             .replace(
                 "alias real = f64;",
                 if self.f64 {
@@ -99,19 +110,50 @@ impl Specialisation {
                 "const F16: bool = false;",
                 &format!("const F16: bool = {};", self.format == BrickFormat::F16),
             )
-            .replace(TABLE_FROM_BUFFER, &self.table_source())
-    }
-
-    fn table_source(&self) -> String {
-        match self.table {
-            TableStorage::Buffer => TABLE_FROM_BUFFER.into(),
-            TableStorage::Texture => format!(
-                "@group(0) @binding(15) var tf_table: texture_2d<f32>;\n\
-                 fn table_entry(i: u32) -> vec4<f32> {{ \
-                 return textureLoad(tf_table, vec2<u32>(i % {TEXTURE_ROW}u, i / {TEXTURE_ROW}u), 0); }}"
-            ),
+            .replace(
+                "const TEX_ROW_SHIFT: u32 = 11u;",
+                &format!("const TEX_ROW_SHIFT: u32 = {}u;", self.shape.row_shift),
+            )
+            .replace(
+                "const TEX_LAYER_SHIFT: u32 = 25u;",
+                &format!("const TEX_LAYER_SHIFT: u32 = {}u;", self.shape.layer_shift),
+            );
+        if self.bricks == Storage::Texture {
+            for name in BRICK_NAMES {
+                source = as_texture(
+                    &source,
+                    name,
+                    "array<u32>",
+                    "texture_2d_array<u32>",
+                    "tex_word",
+                );
+            }
         }
+        if self.table == Storage::Texture {
+            source = as_texture(
+                &source,
+                "tf_table",
+                "array<vec4<f32>>",
+                "texture_2d_array<f32>",
+                "tex_entry",
+            );
+        }
+        source
     }
+}
+
+/// `source` with storage buffer `name` (of type `array`) declared as `texture` and every
+/// `return name[i];` read through `read(name, i)`.
+fn as_texture(source: &str, name: &str, array: &str, texture: &str, read: &str) -> String {
+    source
+        .replace(
+            &format!("var<storage, read> {name}: {array};"),
+            &format!("var {name}: {texture};"),
+        )
+        .replace(
+            &format!("return {name}[i];"),
+            &format!("return {read}({name}, i);"),
+        )
 }
 
 /// The shader's pipeline constants: what a frame's sample loop does.
@@ -131,6 +173,20 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
             ty: wgpu::BufferBindingType::Storage { read_only },
             has_dynamic_offset: false,
             min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A linear texture (`storage.rs`), read with `textureLoad`.
+fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension: wgpu::TextureViewDimension::D2Array,
+            multisampled: false,
         },
         count: None,
     }
@@ -176,19 +232,15 @@ impl Pipelines {
             storage_entry(5, false),
             storage_entry(6, false),
         ]);
-        entries.extend((0..2 * BRICK_BINDINGS).map(|i| storage_entry(7 + i, true)));
+        let bricks = |binding| match spec.bricks {
+            Storage::Buffer => storage_entry(binding, true),
+            Storage::Texture => texture_entry(binding, wgpu::TextureSampleType::Uint),
+        };
+        entries.extend((0..2 * BRICK_BINDINGS).map(|i| bricks(FIRST_BRICK_BINDING + i)));
+        let float = wgpu::TextureSampleType::Float { filterable: false };
         entries.push(match spec.table {
-            TableStorage::Buffer => storage_entry(TABLE_BINDING, true),
-            TableStorage::Texture => wgpu::BindGroupLayoutEntry {
-                binding: TABLE_BINDING,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            },
+            Storage::Buffer => storage_entry(TABLE_BINDING, true),
+            Storage::Texture => texture_entry(TABLE_BINDING, float),
         });
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
@@ -246,37 +298,71 @@ impl Pipelines {
 
 #[cfg(test)]
 mod tests {
-    use super::{Params, Specialisation, TABLE_FROM_BUFFER};
-    use crate::{BrickFormat, TableStorage};
+    use super::{BRICK_NAMES, Params, Specialisation};
+    use crate::BrickFormat;
+    use crate::storage::{Storage, TextureShape};
 
     /// Every text constant the host writes is found in the source (a renamed or
-    /// reformatted line would silently keep its default), and the result parses.
+    /// reformatted line would silently keep its default), every buffer read of a binding
+    /// that is a texture is rewritten, and the result is valid WGSL.
     #[test]
     fn specialisation_replaces_every_constant() {
-        let source = Specialisation {
-            f64: false,
-            stack: 7,
-            workgroup: [16, 4],
-            chunks: 2,
-            format: BrickFormat::F16,
-            table: TableStorage::Texture,
+        let limits = wgpu::Limits {
+            max_texture_dimension_2d: 8192,
+            ..wgpu::Limits::default()
+        };
+        let shape = TextureShape::new(&limits, None);
+        for storage in [Storage::Texture, Storage::Buffer] {
+            let source = Specialisation {
+                f64: false,
+                stack: 7,
+                workgroup: [16, 4],
+                chunks: 2,
+                format: BrickFormat::F16,
+                bricks: storage,
+                table: storage,
+                shape,
+            }
+            .source();
+            let mut lines = vec![
+                "alias real = f32;".to_string(),
+                "const STACK: u32 = 7u;".into(),
+                "const WG_X: u32 = 16u;".into(),
+                "const WG_Y: u32 = 4u;".into(),
+                "const CHUNKS: u32 = 2u;".into(),
+                "const F16: bool = true;".into(),
+                "const TEX_ROW_SHIFT: u32 = 11u;".into(),
+                "const TEX_LAYER_SHIFT: u32 = 24u;".into(),
+            ];
+            let textures = storage == Storage::Texture;
+            for name in BRICK_NAMES.iter().chain(&["tf_table"]) {
+                let (declared, read) = if textures {
+                    (
+                        format!("var {name}: texture_2d_array<"),
+                        format!("({name}, i);"),
+                    )
+                } else {
+                    (
+                        format!("var<storage, read> {name}: array<"),
+                        format!("{name}[i];"),
+                    )
+                };
+                lines.push(declared);
+                assert!(source.contains(&read), "{name} read");
+                let old_read = format!("return {name}[i];");
+                assert_eq!(source.contains(&old_read), !textures, "{old_read}");
+            }
+            for line in &lines {
+                assert_eq!(source.matches(line.as_str()).count(), 1, "{line}");
+            }
+            let module = naga::front::wgsl::parse_str(&source).expect("the shader parses");
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::all(),
+            )
+            .validate(&module)
+            .expect("the specialised shader is valid");
         }
-        .source();
-        let written = include_str!("../shaders/raycast.wgsl");
-        assert_eq!(written.matches(TABLE_FROM_BUFFER).count(), 1);
-        assert!(!source.contains(TABLE_FROM_BUFFER));
-        for line in [
-            "var tf_table: texture_2d<f32>;",
-            "alias real = f32;",
-            "const STACK: u32 = 7u;",
-            "const WG_X: u32 = 16u;",
-            "const WG_Y: u32 = 4u;",
-            "const CHUNKS: u32 = 2u;",
-            "const F16: bool = true;",
-        ] {
-            assert_eq!(source.matches(line).count(), 1, "{line}");
-        }
-        naga::front::wgsl::parse_str(&source).expect("the specialised shader parses");
     }
     use std::mem::{offset_of, size_of};
 

@@ -16,7 +16,7 @@ use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Centering, Hierarchy, Image};
-use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer, TableStorage};
+use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer, Storage};
 
 const SIZE: u32 = 96;
 /// f32 bricks: the GPU reads the CPU's samples exactly.
@@ -544,40 +544,62 @@ fn workgroup_shape_does_not_change_the_image() {
     assert!(matches!(err, Error::Unsupported { .. }), "{err}");
 }
 
-/// The optics table read from a texture gives the image of the table read from the
-/// buffer, bit for bit: a colormap (1024 entries, one texture row) and a physical colour
-/// table of 3000 entries (three rows, so that look-ups cross rows).
+/// Bricks and the optics table read from textures give the image read from buffers, bit
+/// for bit, with either brick format: a colormap (1024 entries, one texture row) and
+/// the physical model (the second field's bricks too) with a colour table of 6000
+/// entries (three rows, so that look-ups cross rows: 2048 entries reach 2300 K); also
+/// with texture layers of one and two rows, so that bricks span dozens of layers and the
+/// table two or three.
 #[test]
-fn table_storage_does_not_change_the_image() {
+fn storage_does_not_change_the_image() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
     let long_table = TransferFunction::Physical(PhysicalTf {
         emission_scale: 500.0,
         absorption_scale: 500.0,
         temperature_range: [1e2, 1e6],
-        table_size: 3000,
+        table_size: 6000,
         ..PhysicalTf::default()
     });
     for tf in [tfs()[1].1.clone(), long_table] {
-        let buffer = GpuOptions {
-            table: TableStorage::Buffer,
-            ..GpuOptions::default()
-        };
-        let texture = GpuOptions {
-            table: TableStorage::Texture,
-            ..GpuOptions::default()
-        };
-        let (Some(a), Some(b)) = (frame_with(&h, &tf, buffer), frame_with(&h, &tf, texture)) else {
-            return;
-        };
-        assert!(a == b, "images differ by table storage");
+        for bricks in [BrickFormat::F32, BrickFormat::F16] {
+            let mut frames = Vec::new();
+            let (tex, buf) = (Storage::Texture, Storage::Buffer);
+            for (brick_storage, table, max_texture_rows) in [
+                (buf, buf, None),
+                (tex, buf, None),
+                (buf, tex, None),
+                (tex, tex, None),
+                (tex, tex, Some(2)),
+                (tex, tex, Some(1)),
+            ] {
+                let options = GpuOptions {
+                    bricks,
+                    brick_storage,
+                    table,
+                    max_texture_rows,
+                    ..GpuOptions::default()
+                };
+                let Some(frame) = frame_with(&h, &tf, options) else {
+                    return;
+                };
+                frames.push(frame);
+            }
+            assert!(
+                frames.iter().all(|f| f == &frames[0]),
+                "images differ by storage ({bricks:?})"
+            );
+        }
     }
 }
 
-/// A field split over several bindings renders as one, with either brick format.
+/// A field split over several bindings renders as one, with either brick format, in
+/// textures or in buffers.
 #[test]
 fn bricks_split_over_bindings_render_the_same() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
-    for format in [BrickFormat::F32, BrickFormat::F16] {
+    let formats = [BrickFormat::F32, BrickFormat::F16];
+    let each = formats.map(|f| [(f, Storage::Texture), (f, Storage::Buffer)]);
+    for (format, storage) in each.into_iter().flatten() {
         let Some(ctx) = context() else { return };
         let cpu = CpuRenderer::new(&h, "density").unwrap();
         let total: u64 = cpu
@@ -589,7 +611,8 @@ fn bricks_split_over_bindings_render_the_same() {
         // Three bindings' worth: the field must be split, and render as one (exactly the
         // CPU's image with f32, and the same f16 image as unsplit).
         let limit = total / 3 + total / 20;
-        let mut split = GpuRenderer::with_options(ctx, cpu, limits(limit, format)).unwrap();
+        let options = limits(limit, format, storage);
+        let mut split = GpuRenderer::with_options(ctx, cpu, options).unwrap();
         assert!(split.binding_count() >= 3, "{}", split.binding_count());
         let optics = split.optics(&TransferFunction::Projection).unwrap();
         let cam = Camera::overview(h.geometry(), 40.0);
@@ -615,7 +638,7 @@ fn bricks_split_over_bindings_render_the_same() {
         // the sizes.
         let Some(ctx) = context() else { return };
         let cpu = CpuRenderer::new(&h, "density").unwrap();
-        match GpuRenderer::with_options(ctx, cpu, limits(total / 10, format)) {
+        match GpuRenderer::with_options(ctx, cpu, limits(total / 10, format, storage)) {
             Err(e @ Error::TooLarge { .. }) => {
                 let msg = e.to_string();
                 eprintln!("{msg}");
@@ -626,10 +649,11 @@ fn bricks_split_over_bindings_render_the_same() {
     }
 }
 
-fn limits(bytes: u64, bricks: BrickFormat) -> GpuOptions {
+fn limits(bytes: u64, bricks: BrickFormat, brick_storage: Storage) -> GpuOptions {
     GpuOptions {
         max_binding_bytes: Some(bytes),
         bricks,
+        brick_storage,
         ..GpuOptions::default()
     }
 }
