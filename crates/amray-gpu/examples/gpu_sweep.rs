@@ -1,6 +1,6 @@
 //! The GPU renderer's tuning knobs on one preset and size, for a first look at a new GPU:
-//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and bricks and optics table
-//! in textures or in storage buffers. Prints one line per combination (kernel time from
+//! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and the read-only arrays
+//! (bricks, kD-tree, optics table) in textures or in storage buffers. Prints one line per combination (kernel time from
 //! GPU timestamps, best and mean, and the end-to-end frame rate) and checks each image
 //! against the first combination's.
 //!
@@ -29,34 +29,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let camera = bench_view::camera(h.geometry());
     let opts = RenderOptions::default();
-    println!(
-        "workgroup setup bricks  in     table   | kernel best ms  mean ms | render fps | max diff"
-    );
+    println!("workgroup setup bricks storage | kernel best ms  mean ms | render fps | max diff");
     // Storage comes early, so that a sweep cut short still compares it.
     let (tex, buf) = (Storage::Texture, Storage::Buffer);
     let mut configs = Vec::new();
-    for (bricks, f32_setup, brick_storage, table, shapes) in [
-        (BrickFormat::F32, false, tex, tex, &WORKGROUPS[..]),
-        (BrickFormat::F32, false, buf, buf, &WORKGROUPS[..]),
-        (BrickFormat::F32, false, tex, buf, &WORKGROUPS[..2]),
-        (BrickFormat::F32, false, buf, tex, &WORKGROUPS[..2]),
-        (BrickFormat::F16, false, tex, tex, &WORKGROUPS[..]),
-        (BrickFormat::F16, false, buf, buf, &WORKGROUPS[..]),
-        (BrickFormat::F32, true, tex, tex, &WORKGROUPS[..]),
-        (BrickFormat::F16, true, tex, tex, &WORKGROUPS[..]),
+    for (bricks, f32_setup, storage) in [
+        (BrickFormat::F32, false, tex),
+        (BrickFormat::F32, false, buf),
+        (BrickFormat::F16, false, tex),
+        (BrickFormat::F16, false, buf),
+        (BrickFormat::F32, true, tex),
+        (BrickFormat::F16, true, tex),
     ] {
-        for &workgroup in shapes {
-            configs.push((bricks, f32_setup, workgroup, brick_storage, table));
+        for workgroup in WORKGROUPS {
+            configs.push((bricks, f32_setup, workgroup, storage));
         }
     }
     let mut reference: Option<amray::Image> = None;
-    for (bricks, f32_setup, workgroup, brick_storage, table) in configs {
+    for (bricks, f32_setup, workgroup, storage) in configs {
         let options = GpuOptions {
             bricks,
             f32_setup,
             workgroup: Some(workgroup),
-            brick_storage,
-            table,
+            storage,
             ..GpuOptions::default()
         };
         let cpu = CpuRenderer::new(&h, "density")?;
@@ -77,13 +72,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let image = image.ok_or("no frame rendered")?;
         let error = image.radiance_error(reference.get_or_insert_with(|| image.clone()));
         println!(
-            "{:>5}x{:<3} {:>5} {:>6} {:>7} {:>7} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
+            "{:>5}x{:<3} {:>5} {:>6} {:>7} | {:>14.3} {:>8.3} | {:>10.1} | {:.1e}",
             workgroup[0],
             workgroup[1],
             if gpu.uses_f64() { "f64" } else { "f32" },
             bricks.name(),
-            brick_storage.name(),
-            table.name(),
+            storage.name(),
             best * 1e3,
             sum * 1e3 / frames as f64,
             frames as f64 / wall,

@@ -74,10 +74,8 @@ struct Params {
     stop_below: f32,
     // 0.5 for cell-centred samples, 0 for vertex-centred.
     shift: f32,
-    // First word of the macrocell flags in `tf` (after the table and the node flags).
+    // First word of the macrocell flags in `tf` (after the node flags, at word 0).
     macro_base: u32,
-    // First word of the per-node pruning flags in `tf`.
-    node_flag_base: u32,
     // Entries in the table (at least 2).
     table_len: u32,
     // The physical model (`PhysicalOptics`): ε per unit density, κ per unit density per
@@ -96,21 +94,21 @@ struct Params {
 @group(0) @binding(1) var<uniform> params: Params;
 // Split planes per node (physical coordinates).
 @group(0) @binding(2) var<storage, read> planes: array<real>;
+// The read-only arrays `words`, `data*`, `temp*` and `tf_table` are written here as
+// storage buffers; for `Storage::Texture` the host declares each as a linear texture
+// (`storage.rs`) and reads `return x[i];` as `return tex_…(x, i);` (`shader.rs`).
+//
 // Nodes (4 words, one vec4, each) then block records (16 words, four vec4s, each), read
 // a vec4 at a time.
 @group(0) @binding(3) var<storage, read> words: array<vec4<u32>>;
-// Per transfer function: table (table_len × (ε_R, ε_G, ε_B, κ) as f32 bits; for the
-// physical model the colour table, (F̂_R, F̂_G, F̂_B, 0)), node pruning
-// flags, macrocell invisibility flags.
+// Per transfer function: node pruning flags, macrocell invisibility flags.
 @group(0) @binding(4) var<storage, read> tf: array<u32>;
 // Radiance RGB of every pixel, then transmittance RGB of every pixel (two planes, so
 // that the host copies each into its image as it is).
 @group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
 // Per workgroup: samples taken and sample positions skipped.
 @group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
-// Brick words (see the head of this file for the two formats). Written here as storage
-// buffers; for `Storage::Texture` the host declares each as a `texture_2d_array<u32>` and
-// reads `x[i]` as `tex_word(x, i)` (`shader.rs`, `storage.rs`).
+// Brick words (see the head of this file for the two formats).
 @group(0) @binding(7) var<storage, read> data0: array<u32>;
 @group(0) @binding(8) var<storage, read> data1: array<u32>;
 @group(0) @binding(9) var<storage, read> data2: array<u32>;
@@ -120,9 +118,8 @@ struct Params {
 @group(0) @binding(12) var<storage, read> temp1: array<u32>;
 @group(0) @binding(13) var<storage, read> temp2: array<u32>;
 @group(0) @binding(14) var<storage, read> temp3: array<u32>;
-// The optics table, an entry in one exact load. Written here as the same buffer as `tf`,
-// seen as entries (its table is then at word 0); for `Storage::Texture` the host declares
-// a `texture_2d_array<f32>` and reads `tf_table[i]` as `tex_entry(tf_table, i)`.
+// The optics table, an entry (ε_R, ε_G, ε_B, κ), or for the physical model
+// (F̂_R, F̂_G, F̂_B, 0), in one exact load.
 @group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
 
 // Texel `i` of a linear texture (`storage.rs`): column, row, and layer by shifts that the
@@ -139,12 +136,20 @@ fn tex_word(t: texture_2d_array<u32>, i: u32) -> u32 {
     return textureLoad(t, tex_at(i), i >> TEX_LAYER_SHIFT, 0).x;
 }
 
+fn tex_word4(t: texture_2d_array<u32>, i: u32) -> vec4<u32> {
+    return textureLoad(t, tex_at(i), i >> TEX_LAYER_SHIFT, 0);
+}
+
 fn tex_entry(t: texture_2d_array<f32>, i: u32) -> vec4<f32> {
     return textureLoad(t, tex_at(i), i >> TEX_LAYER_SHIFT, 0);
 }
 
 fn table_entry(i: u32) -> vec4<f32> {
     return tf_table[i];
+}
+
+fn word4(i: u32) -> vec4<u32> {
+    return words[i];
 }
 
 var<workgroup> wg_taken: atomic<u32>;
@@ -430,10 +435,10 @@ fn march(
     counters: ptr<function, Counters>,
 ) {
     let r = (params.block_base + BLOCK_WORDS * blk) / 4u;
-    let w0 = words[r];
-    let w1 = words[r + 1u];
-    let w2 = words[r + 2u];
-    let w3 = words[r + 3u];
+    let w0 = word4(r);
+    let w1 = word4(r + 1u);
+    let w2 = word4(r + 2u);
+    let w3 = word4(r + 3u);
     let level = w0.x;
     var b: Brick;
     b.chunk = w0.y;
@@ -529,7 +534,7 @@ fn clip(o: vec3<real>, d: vec3<real>, lo: vec3<real>, hi: vec3<real>, out_t: ptr
 }
 
 fn pruned(node: u32) -> bool {
-    return SKIP && tf[params.node_flag_base + node] != 0u;
+    return SKIP && tf[node] != 0u;
 }
 
 // `Partition::traverse_pruned` over t in [0, inf), marching every visited block.
@@ -553,7 +558,7 @@ fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) ->
     var node = params.root;
     loop {
         let skip = pruned(node);
-        let rec = words[node];
+        let rec = word4(node);
         let kind = rec.x;
         if (!skip && kind != LEAF) {
             let low = rec.y;

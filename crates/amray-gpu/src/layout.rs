@@ -4,7 +4,7 @@
 //!
 //! Bricks are arrays of 32-bit words, in the renderer's [`BrickFormat`] (f32 samples, or
 //! a per-brick f16 quantisation two samples per word), held by up to four bindings per
-//! field: linear textures or storage buffers (`storage.rs`, `chunk.rs`), the same words
+//! field: linear textures or storage buffers (`storage.rs`, `array.rs`), the same words
 //! at the same indices either way. Not a 3D texture atlas with hardware filtering: the
 //! CPU renderer reads f32 samples with its own nearest/trilinear arithmetic, and the GPU
 //! must reproduce those numbers to 1e-3 of the image maximum. An exact read does that,
@@ -25,7 +25,7 @@ use amray::brick::Bricks;
 use amray::optics::Optics;
 use amray::partition::{Node, Partition};
 
-use crate::{BrickFormat, Error, Result, Storage};
+use crate::{BrickFormat, Error, Result};
 
 /// Words per node in the word buffer: kind (axis 0–2, or [`LEAF`]), low/block, high, 0.
 /// The shader reads the buffer as vec4s: a node is one, a block record four.
@@ -193,31 +193,28 @@ impl Layout {
     }
 }
 
-/// The per-transfer-function words and where their parts start.
+/// The per-transfer-function words (node flags, then macrocell flags from `macro_base`)
+/// and the optics table.
 #[derive(Debug)]
 pub(crate) struct TfWords {
-    /// The table (where it is read from this buffer), node flags and macrocell flags.
     pub words: Vec<u32>,
     /// The optics table's entries (`table_len` of them).
     pub entries: Vec<[f32; 4]>,
     pub table_len: u32,
     pub table_lo: f32,
     pub table_inv_span: f32,
-    pub node_flag_base: u32,
     pub macro_base: u32,
     /// Per block: whether some ray may read it (not pruned as invisible).
     pub needed: Vec<bool>,
 }
 
 impl TfWords {
-    /// Compile `optics` over the bricks it samples (in its value space); the words
-    /// begin with the table where the shader reads it from them.
+    /// Compile `optics` over the bricks it samples (in its value space).
     pub fn new(
         part: &Partition,
         bricks: &Bricks,
         optics: &Optics,
         layout: &Layout,
-        table: Storage,
     ) -> Result<TfWords> {
         let (entries, table_lo, table_inv_span): (Vec<[f32; 4]>, f32, f32) = match optics {
             Optics::Projection => (vec![[0.0; 4]; 2], 0.0, 0.0),
@@ -243,13 +240,7 @@ impl TfWords {
             .collect();
         // The CPU renderer's pruning: subtrees whose every block is invisible.
         let pruned = part.subtree_all(|b| invisible_block[b as usize]);
-        let mut words = Vec::with_capacity(entries.len() * 4 + pruned.len() + layout.macros);
-        if table == Storage::Buffer {
-            for e in &entries {
-                words.extend(e.map(f32::to_bits));
-            }
-        }
-        let node_flag_base = words.len() as u32;
+        let mut words = Vec::with_capacity(pruned.len() + layout.macros);
         words.extend(pruned.iter().map(|&p| p as u32));
         let macro_base = words.len() as u32;
         for b in bricks.all() {
@@ -266,7 +257,6 @@ impl TfWords {
             entries,
             table_lo,
             table_inv_span,
-            node_flag_base,
             macro_base,
             needed: invisible_block.iter().map(|&i| !i).collect(),
         })

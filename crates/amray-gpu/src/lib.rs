@@ -5,11 +5,11 @@
 //!   (partition, bricks), then `render(camera, width, height, optics, options)` returns
 //!   an [`amray::Image`] and [`amray::render::RenderStats`].
 //! - Bricks live in linear textures (exact `textureLoad`s of words; or storage buffers,
-//!   [`Storage`], [`GpuOptions::brick_storage`]; see `layout` for why not a filtered 3D
+//!   [`Storage`], [`GpuOptions::storage`]; see `layout` for why not a filtered 3D
 //!   atlas), split over up to four bindings when a field exceeds one; the kD-tree is
-//!   flattened into words and planes and traversed per pixel with a fixed stack; the
-//!   optics table is a texture too, its entries read exactly and interpolated as on the
-//!   CPU.
+//!   flattened into words (a texture too) and planes and traversed per pixel with a
+//!   fixed stack; the optics table is a texture, its entries read exactly and
+//!   interpolated as on the CPU.
 //! - Bricks are f32 by default, or f16 ([`BrickFormat`], [`GpuOptions::bricks`]): half
 //!   the brick memory, each sample quantised within its brick's range, so that every
 //!   decoded sample is within `2^-12 (1 + 2^-10)` of its brick's range (plus `2^-23` of
@@ -23,7 +23,7 @@
 //! Tests compare against the CPU renderer on whatever adapter exists (Mesa lavapipe in
 //! CI), and skip with a note when there is none unless `AMRAY_REQUIRE_GPU=1`.
 
-mod chunk;
+mod array;
 mod context;
 mod error;
 mod format;

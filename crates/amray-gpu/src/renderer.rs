@@ -20,13 +20,13 @@ use amray::optics::{Optics, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions, RenderStats};
 use amray::{Centering, Hierarchy, Image};
 
-use crate::chunk::Chunk;
+use crate::array::{Element, GpuArray};
 use crate::context::{ErrorScopes, GpuContext};
 use crate::layout::{BRICK_BINDINGS, Layout, TfWords};
 use crate::shader::{
     FIRST_BRICK_BINDING, Params, Pipelines, Specialisation, TABLE_BINDING, Variant, binding_counts,
 };
-use crate::storage::{LinearTexture, Storage, TextureShape};
+use crate::storage::{Storage, TextureShape};
 use crate::timer::KernelTimer;
 use crate::{BrickFormat, Error, Result};
 
@@ -50,12 +50,10 @@ pub struct GpuOptions {
     /// Workgroup edges in pixels, x and y; `None`: 8 × 8. Images do not depend on it
     /// (every pixel is cast alone); speed does, differently per GPU.
     pub workgroup: Option<[u32; 2]>,
-    /// Where bricks are read from: linear textures (the default) or storage buffers.
-    /// Images do not depend on it; speed may, per GPU.
-    pub brick_storage: Storage,
-    /// Where the optics table is read from: a texture (the default) or the
-    /// transfer-function buffer. Images do not depend on it; speed may, per GPU.
-    pub table: Storage,
+    /// Where the shader reads bricks, the kD-tree's words and the optics table from:
+    /// linear textures (the default) or storage buffers. Images do not depend on it;
+    /// speed does, per GPU.
+    pub storage: Storage,
     /// Texture layers of at most this many rows (of 2048 texels; below the adapter's
     /// limit): to exercise fields that span several layers.
     pub max_texture_rows: Option<u32>,
@@ -81,7 +79,7 @@ struct BrickSet {
     /// Which [`Bricks`](amray::brick::Bricks) of the CPU renderer these are: its address
     /// (the CPU renderer builds each field's bricks once and never moves them).
     key: usize,
-    chunks: Vec<Chunk>,
+    chunks: Vec<GpuArray>,
     resident: Vec<bool>,
 }
 
@@ -92,8 +90,7 @@ struct TfState {
     optics: Optics,
     words: TfWords,
     buffer: wgpu::Buffer,
-    /// The table as a texture, for [`Storage::Texture`].
-    texture: Option<LinearTexture>,
+    table: GpuArray,
 }
 
 /// Per-size output buffers.
@@ -113,8 +110,7 @@ pub struct GpuRenderer {
     layout: Layout,
     /// Workgroup edges in pixels.
     wg: [u32; 2],
-    brick_storage: Storage,
-    table: Storage,
+    storage: Storage,
     /// How linear textures map indices to texels.
     shape: TextureShape,
     f64: bool,
@@ -122,9 +118,9 @@ pub struct GpuRenderer {
     frame: wgpu::Buffer,
     params: wgpu::Buffer,
     planes: wgpu::Buffer,
-    words: wgpu::Buffer,
+    words: GpuArray,
     /// A one-word chunk bound to brick bindings the dataset does not use.
-    dummy: Chunk,
+    dummy: GpuArray,
     /// The last transfer function's words, and the optics they were compiled from.
     tf: Option<TfState>,
     /// Bricks uploaded so far, per field and value space (the renderer's field linear
@@ -177,7 +173,7 @@ impl GpuRenderer {
     ) -> Result<GpuRenderer> {
         let limits = ctx.device.limits();
         let adapter = ctx.report.name.clone();
-        let (buffers, textures) = binding_counts(options.brick_storage, options.table);
+        let (buffers, textures) = binding_counts(options.storage);
         for (what, have, need) in [
             (
                 "max_storage_buffers_per_shader_stage",
@@ -200,7 +196,7 @@ impl GpuRenderer {
             }
         }
         let shape = TextureShape::new(&limits, options.max_texture_rows);
-        let binding_bytes = match options.brick_storage {
+        let binding_bytes = match options.storage {
             Storage::Buffer => limits
                 .max_storage_buffer_binding_size
                 .min(limits.max_buffer_size),
@@ -243,8 +239,7 @@ impl GpuRenderer {
                 workgroup: wg,
                 chunks: layout.chunk_len.len(),
                 format: layout.format,
-                bricks: options.brick_storage,
-                table: options.table,
+                storage: options.storage,
                 shape,
             },
         )?;
@@ -266,13 +261,15 @@ impl GpuRenderer {
         let frame = buffer("frame", (FRAME_REALS * real) as u64, uniform);
         let params = buffer("params", std::mem::size_of::<Params>() as u64, uniform);
         let planes = buffer("planes", (layout.planes.len() * real) as u64, storage);
-        let words = buffer("words", layout.words.len() as u64 * 4, storage);
-        let dummy = Chunk::new(device, options.brick_storage, shape, "dummy", 1)?;
-        gpu_bytes += dummy.bytes();
+        let array = |label, element, len| {
+            GpuArray::new(device, options.storage, shape, label, element, len)
+        };
+        let words = array("words", Element::U32x4, layout.words.len() as u64 / 4)?;
+        let dummy = array("dummy", Element::U32, 1)?;
+        gpu_bytes += words.bytes() + dummy.bytes();
         ctx.queue
             .write_buffer(&planes, 0, &real_bytes(&layout.planes, f64));
-        ctx.queue
-            .write_buffer(&words, 0, bytemuck::cast_slice(&layout.words));
+        words.write(&ctx.queue, 0, bytemuck::cast_slice(&layout.words));
         let timer = KernelTimer::new(device, &ctx.queue);
         gpu_bytes += timer.as_ref().map_or(0, KernelTimer::gpu_bytes);
         scopes.pop()?;
@@ -281,8 +278,7 @@ impl GpuRenderer {
             ctx,
             layout,
             wg,
-            brick_storage: options.brick_storage,
-            table: options.table,
+            storage: options.storage,
             shape,
             f64,
             pipelines,
@@ -383,7 +379,8 @@ impl GpuRenderer {
                 let mut chunks = Vec::with_capacity(self.layout.chunk_len.len());
                 for (i, &len) in self.layout.chunk_len.iter().enumerate() {
                     let label = format!("bricks {label} {i}");
-                    let chunk = Chunk::new(device, self.brick_storage, self.shape, &label, len)?;
+                    let chunk =
+                        GpuArray::new(device, self.storage, self.shape, &label, Element::U32, len)?;
                     self.uploads.gpu_bytes += chunk.bytes();
                     self.uploads.brick_gpu_bytes += chunk.bytes();
                     chunks.push(chunk);
@@ -427,7 +424,7 @@ impl GpuRenderer {
             set.chunks[chunk as usize].write(
                 &self.ctx.queue,
                 self.layout.places[first].offset,
-                &staged,
+                bytemuck::cast_slice(&staged),
             );
             self.uploads.bytes += staged.len() as u64 * 4;
             i = j + 1;
@@ -448,7 +445,7 @@ impl GpuRenderer {
     /// The per-transfer-function words of `optics`: compiled and uploaded unless the
     /// last frame's optics were equal; the buffer is replaced only when it is too small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
-        let mut old = match self.tf.take() {
+        let old = match self.tf.take() {
             Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),
             old => old,
         };
@@ -457,15 +454,17 @@ impl GpuRenderer {
             self.cpu.bricks(optics),
             optics,
             &self.layout,
-            self.table,
         )?;
         let bytes: &[u8] = bytemuck::cast_slice(&words.words);
-        let old_texture = old.as_mut().and_then(|o| o.texture.take());
+        let (old, old_table) = match old {
+            Some(o) => (Some(o.buffer), Some(o.table)),
+            None => (None, None),
+        };
         let buffer = match old {
-            Some(old) if old.buffer.size() >= bytes.len() as u64 => old.buffer,
+            Some(old) if old.size() >= bytes.len() as u64 => old,
             old => {
                 if let Some(old) = old {
-                    self.uploads.gpu_bytes -= old.buffer.size();
+                    self.uploads.gpu_bytes -= old.size();
                 }
                 let size = (bytes.len() as u64).max(16).next_multiple_of(16);
                 self.uploads.gpu_bytes += size;
@@ -478,31 +477,25 @@ impl GpuRenderer {
             }
         };
         self.ctx.queue.write_buffer(&buffer, 0, bytes);
-        if let Some(t) = old_texture {
+        if let Some(t) = old_table {
             self.uploads.gpu_bytes -= t.bytes();
         }
-        let texture = match self.table {
-            Storage::Buffer => None,
-            Storage::Texture => {
-                let entries = &words.entries;
-                let t = LinearTexture::new(
-                    &self.ctx.device,
-                    self.shape,
-                    "optics table",
-                    wgpu::TextureFormat::Rgba32Float,
-                    16,
-                    entries.len() as u64,
-                )?;
-                t.write(&self.ctx.queue, 0, bytemuck::cast_slice(entries));
-                self.uploads.gpu_bytes += t.bytes();
-                Some(t)
-            }
-        };
+        let entries = &words.entries;
+        let table = GpuArray::new(
+            &self.ctx.device,
+            self.storage,
+            self.shape,
+            "optics table",
+            Element::F32x4,
+            entries.len() as u64,
+        )?;
+        table.write(&self.ctx.queue, 0, bytemuck::cast_slice(entries));
+        self.uploads.gpu_bytes += table.bytes();
         let state = self.tf.insert(TfState {
             optics: optics.clone(),
             words,
             buffer,
-            texture,
+            table,
         });
         Ok(&state.words)
     }
@@ -666,7 +659,6 @@ impl GpuRenderer {
             stop_below: (1.0 - opts.termination) as f32,
             shift: if centred { 0.5 } else { 0.0 },
             macro_base: tf.words.macro_base,
-            node_flag_base: tf.words.node_flag_base,
             table_len: tf.words.table_len,
             emission_per_density: phys.map_or(0.0, |p| p.emission_per_density()),
             extinction: phys.map_or([0.0; 3], |p| p.extinction_per_density()),
@@ -693,7 +685,7 @@ impl GpuRenderer {
             },
             wgpu::BindGroupEntry {
                 binding: 3,
-                resource: self.words.as_entire_binding(),
+                resource: self.words.binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 4,
@@ -710,10 +702,7 @@ impl GpuRenderer {
         ];
         entries.push(wgpu::BindGroupEntry {
             binding: TABLE_BINDING,
-            resource: match &tf.texture {
-                Some(t) => wgpu::BindingResource::TextureView(&t.view),
-                None => tf.buffer.as_entire_binding(),
-            },
+            resource: tf.table.binding(),
         });
         let first = FIRST_BRICK_BINDING;
         for (first, set) in [(first, Some(set)), (first + BRICK_BINDINGS, second)] {

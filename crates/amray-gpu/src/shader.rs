@@ -12,9 +12,18 @@ use crate::layout::BRICK_BINDINGS;
 use crate::storage::{Storage, TextureShape};
 use crate::{BrickFormat, Result};
 
-/// The brick bindings' names in the shader: the primary field's, then the second one's.
-const BRICK_NAMES: [&str; 2 * BRICK_BINDINGS as usize] = [
-    "data0", "data1", "data2", "data3", "temp0", "temp1", "temp2", "temp3",
+/// The read-only arrays in the shader: name, element type, and the texture read.
+const ARRAYS: [(&str, &str, &str); 10] = [
+    ("words", "vec4<u32>", "tex_word4"),
+    ("data0", "u32", "tex_word"),
+    ("data1", "u32", "tex_word"),
+    ("data2", "u32", "tex_word"),
+    ("data3", "u32", "tex_word"),
+    ("temp0", "u32", "tex_word"),
+    ("temp1", "u32", "tex_word"),
+    ("temp2", "u32", "tex_word"),
+    ("temp3", "u32", "tex_word"),
+    ("tf_table", "vec4<f32>", "tex_entry"),
 ];
 
 /// The first brick binding (`data0`); the second field's follow the primary's.
@@ -23,17 +32,15 @@ pub(crate) const FIRST_BRICK_BINDING: u32 = 7;
 /// The binding of the optics table.
 pub(crate) const TABLE_BINDING: u32 = FIRST_BRICK_BINDING + 2 * BRICK_BINDINGS;
 
-/// Storage buffers and textures the shader binds: planes, words, tf, pixels and stats
-/// are buffers; the eight brick bindings and the table are what `bricks` and `table` say.
-pub(crate) fn binding_counts(bricks: Storage, table: Storage) -> (u32, u32) {
-    let mut counts = (5, 0);
-    for (n, s) in [(2 * BRICK_BINDINGS, bricks), (1, table)] {
-        match s {
-            Storage::Buffer => counts.0 += n,
-            Storage::Texture => counts.1 += n,
-        }
+/// Storage buffers and textures the shader binds: planes, tf, pixels and stats are
+/// buffers; the read-only arrays (words, the eight brick bindings, the table) are what
+/// `storage` says.
+pub(crate) fn binding_counts(storage: Storage) -> (u32, u32) {
+    let arrays = ARRAYS.len() as u32;
+    match storage {
+        Storage::Buffer => (4 + arrays, 0),
+        Storage::Texture => (4, arrays),
     }
-    counts
 }
 
 /// The shader's `Params` uniform (checked against the WGSL by the test below).
@@ -50,7 +57,6 @@ pub(crate) struct Params {
     pub stop_below: f32,
     pub shift: f32,
     pub macro_base: u32,
-    pub node_flag_base: u32,
     pub table_len: u32,
     pub emission_per_density: f32,
     pub extinction: [f32; 3],
@@ -71,9 +77,8 @@ pub(crate) struct Specialisation {
     /// Brick bindings the field uses (1 to [`BRICK_BINDINGS`]).
     pub chunks: usize,
     pub format: BrickFormat,
-    /// Where bricks and the optics table are read from, and the adapter's texture shape.
-    pub bricks: Storage,
-    pub table: Storage,
+    /// Where the read-only arrays are read from, and the adapter's texture shape.
+    pub storage: Storage,
     pub shape: TextureShape,
 }
 
@@ -118,37 +123,27 @@ impl Specialisation {
                 "const TEX_LAYER_SHIFT: u32 = 25u;",
                 &format!("const TEX_LAYER_SHIFT: u32 = {}u;", self.shape.layer_shift),
             );
-        if self.bricks == Storage::Texture {
-            for name in BRICK_NAMES {
-                source = as_texture(
-                    &source,
-                    name,
-                    "array<u32>",
-                    "texture_2d_array<u32>",
-                    "tex_word",
-                );
+        if self.storage == Storage::Texture {
+            for (name, element, read) in ARRAYS {
+                source = as_texture(&source, name, element, read);
             }
-        }
-        if self.table == Storage::Texture {
-            source = as_texture(
-                &source,
-                "tf_table",
-                "array<vec4<f32>>",
-                "texture_2d_array<f32>",
-                "tex_entry",
-            );
         }
         source
     }
 }
 
-/// `source` with storage buffer `name` (of type `array`) declared as `texture` and every
-/// `return name[i];` read through `read(name, i)`.
-fn as_texture(source: &str, name: &str, array: &str, texture: &str, read: &str) -> String {
+/// `source` with the storage buffer `name` of `element`s declared as a linear texture
+/// of their scalar type, and every `return name[i];` read through `read(name, i)`.
+fn as_texture(source: &str, name: &str, element: &str, read: &str) -> String {
+    let scalar = if element.contains("f32") {
+        "f32"
+    } else {
+        "u32"
+    };
     source
         .replace(
-            &format!("var<storage, read> {name}: {array};"),
-            &format!("var {name}: {texture};"),
+            &format!("var<storage, read> {name}: array<{element}>;"),
+            &format!("var {name}: texture_2d_array<{scalar}>;"),
         )
         .replace(
             &format!("return {name}[i];"),
@@ -224,23 +219,25 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(spec.source().into()),
             })
         })?;
+        let array = |binding| match spec.storage {
+            Storage::Buffer => storage_entry(binding, true),
+            Storage::Texture => texture_entry(binding, wgpu::TextureSampleType::Uint),
+        };
         let mut entries = vec![uniform_entry(0), uniform_entry(1)];
         entries.extend([
             storage_entry(2, true),
-            storage_entry(3, true),
+            array(3),
             storage_entry(4, true),
             storage_entry(5, false),
             storage_entry(6, false),
         ]);
-        let bricks = |binding| match spec.bricks {
-            Storage::Buffer => storage_entry(binding, true),
-            Storage::Texture => texture_entry(binding, wgpu::TextureSampleType::Uint),
-        };
-        entries.extend((0..2 * BRICK_BINDINGS).map(|i| bricks(FIRST_BRICK_BINDING + i)));
-        let float = wgpu::TextureSampleType::Float { filterable: false };
-        entries.push(match spec.table {
+        entries.extend((0..2 * BRICK_BINDINGS).map(|i| array(FIRST_BRICK_BINDING + i)));
+        entries.push(match spec.storage {
             Storage::Buffer => storage_entry(TABLE_BINDING, true),
-            Storage::Texture => texture_entry(TABLE_BINDING, float),
+            Storage::Texture => texture_entry(
+                TABLE_BINDING,
+                wgpu::TextureSampleType::Float { filterable: false },
+            ),
         });
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
@@ -298,7 +295,7 @@ impl Pipelines {
 
 #[cfg(test)]
 mod tests {
-    use super::{BRICK_NAMES, Params, Specialisation};
+    use super::{ARRAYS, Params, Specialisation};
     use crate::BrickFormat;
     use crate::storage::{Storage, TextureShape};
 
@@ -319,8 +316,7 @@ mod tests {
                 workgroup: [16, 4],
                 chunks: 2,
                 format: BrickFormat::F16,
-                bricks: storage,
-                table: storage,
+                storage,
                 shape,
             }
             .source();
@@ -335,7 +331,7 @@ mod tests {
                 "const TEX_LAYER_SHIFT: u32 = 24u;".into(),
             ];
             let textures = storage == Storage::Texture;
-            for name in BRICK_NAMES.iter().chain(&["tf_table"]) {
+            for (name, ..) in ARRAYS {
                 let (declared, read) = if textures {
                     (
                         format!("var {name}: texture_2d_array<"),
@@ -398,7 +394,6 @@ mod tests {
             ("stop_below", offset_of!(Params, stop_below)),
             ("shift", offset_of!(Params, shift)),
             ("macro_base", offset_of!(Params, macro_base)),
-            ("node_flag_base", offset_of!(Params, node_flag_base)),
             ("table_len", offset_of!(Params, table_len)),
             (
                 "emission_per_density",

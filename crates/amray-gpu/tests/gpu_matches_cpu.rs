@@ -544,8 +544,8 @@ fn workgroup_shape_does_not_change_the_image() {
     assert!(matches!(err, Error::Unsupported { .. }), "{err}");
 }
 
-/// Bricks and the optics table read from textures give the image read from buffers, bit
-/// for bit, with either brick format: a colormap (1024 entries, one texture row) and
+/// Bricks, kD-tree and optics table read from textures give the image read from
+/// buffers, bit for bit, with either brick format: a colormap (1024 entries, one texture row) and
 /// the physical model (the second field's bricks too) with a colour table of 6000
 /// entries (three rows, so that look-ups cross rows: 2048 entries reach 2300 K); also
 /// with texture layers of one and two rows, so that bricks span dozens of layers and the
@@ -563,19 +563,15 @@ fn storage_does_not_change_the_image() {
     for tf in [tfs()[1].1.clone(), long_table] {
         for bricks in [BrickFormat::F32, BrickFormat::F16] {
             let mut frames = Vec::new();
-            let (tex, buf) = (Storage::Texture, Storage::Buffer);
-            for (brick_storage, table, max_texture_rows) in [
-                (buf, buf, None),
-                (tex, buf, None),
-                (buf, tex, None),
-                (tex, tex, None),
-                (tex, tex, Some(2)),
-                (tex, tex, Some(1)),
+            for (storage, max_texture_rows) in [
+                (Storage::Buffer, None),
+                (Storage::Texture, None),
+                (Storage::Texture, Some(2)),
+                (Storage::Texture, Some(1)),
             ] {
                 let options = GpuOptions {
                     bricks,
-                    brick_storage,
-                    table,
+                    storage,
                     max_texture_rows,
                     ..GpuOptions::default()
                 };
@@ -649,11 +645,11 @@ fn bricks_split_over_bindings_render_the_same() {
     }
 }
 
-fn limits(bytes: u64, bricks: BrickFormat, brick_storage: Storage) -> GpuOptions {
+fn limits(bytes: u64, bricks: BrickFormat, storage: Storage) -> GpuOptions {
     GpuOptions {
         max_binding_bytes: Some(bytes),
         bricks,
-        brick_storage,
+        storage,
         ..GpuOptions::default()
     }
 }

@@ -1,0 +1,104 @@
+//! A read-only array the shader indexes ([`GpuArray`]): brick words, the kD-tree's words,
+//! the optics table. Held in a storage buffer, or in a linear texture with the same
+//! elements at the same indices (`storage.rs`), so that layouts, uploads and the
+//! shader's indices do not depend on which.
+
+use crate::Result;
+use crate::context::checked;
+use crate::storage::{LinearTexture, Storage, TextureShape};
+
+/// What one element is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Element {
+    /// A `u32` (brick words).
+    U32,
+    /// A `vec4<u32>` (nodes, block records).
+    U32x4,
+    /// A `vec4<f32>` (table entries).
+    F32x4,
+}
+
+impl Element {
+    fn bytes(self) -> u64 {
+        match self {
+            Element::U32 => 4,
+            Element::U32x4 | Element::F32x4 => 16,
+        }
+    }
+
+    fn format(self) -> wgpu::TextureFormat {
+        match self {
+            Element::U32 => wgpu::TextureFormat::R32Uint,
+            Element::U32x4 => wgpu::TextureFormat::Rgba32Uint,
+            Element::F32x4 => wgpu::TextureFormat::Rgba32Float,
+        }
+    }
+}
+
+/// An array of elements on the GPU.
+pub(crate) struct GpuArray {
+    memory: Memory,
+    element: Element,
+}
+
+enum Memory {
+    Buffer(wgpu::Buffer),
+    Texture(LinearTexture),
+}
+
+impl GpuArray {
+    /// Room for `len` elements (at least one), in `storage` (textures of `shape`).
+    pub fn new(
+        device: &wgpu::Device,
+        storage: Storage,
+        shape: TextureShape,
+        label: &str,
+        element: Element,
+        len: u64,
+    ) -> Result<GpuArray> {
+        let len = len.max(1);
+        let memory = match storage {
+            Storage::Buffer => Memory::Buffer(checked(device, "buffer allocation", || {
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: (len * element.bytes()).next_multiple_of(16),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })?),
+            Storage::Texture => Memory::Texture(LinearTexture::new(
+                device,
+                shape,
+                label,
+                element.format(),
+                element.bytes(),
+                len,
+            )?),
+        };
+        Ok(GpuArray { memory, element })
+    }
+
+    /// Write `bytes` (whole elements) from element `first` on.
+    pub fn write(&self, queue: &wgpu::Queue, first: u64, bytes: &[u8]) {
+        match &self.memory {
+            Memory::Buffer(b) => queue.write_buffer(b, first * self.element.bytes(), bytes),
+            Memory::Texture(t) => t.write(queue, first, bytes),
+        }
+    }
+
+    /// The resource to bind.
+    pub fn binding(&self) -> wgpu::BindingResource<'_> {
+        match &self.memory {
+            Memory::Buffer(b) => b.as_entire_binding(),
+            Memory::Texture(t) => wgpu::BindingResource::TextureView(&t.view),
+        }
+    }
+
+    /// Bytes of GPU memory it takes.
+    pub fn bytes(&self) -> u64 {
+        match &self.memory {
+            Memory::Buffer(b) => b.size(),
+            Memory::Texture(t) => t.bytes(),
+        }
+    }
+}
