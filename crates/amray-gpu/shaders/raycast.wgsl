@@ -94,7 +94,7 @@ struct Params {
 @group(0) @binding(1) var<uniform> params: Params;
 // Split planes per node (physical coordinates).
 @group(0) @binding(2) var<storage, read> planes: array<real>;
-// The read-only arrays `words`, `data*`, `temp*` and `tf_table` are written here as
+// The read-only arrays `words`, `tf`, `data*`, `temp*` and `tf_table` are written here as
 // storage buffers; for `Storage::Texture` the host declares each as a linear texture
 // (`storage.rs`) and reads `return x[i];` as `return tex_…(x, i);` (`shader.rs`).
 //
@@ -150,6 +150,10 @@ fn table_entry(i: u32) -> vec4<f32> {
 
 fn word4(i: u32) -> vec4<u32> {
     return words[i];
+}
+
+fn tf_flag(i: u32) -> u32 {
+    return tf[i];
 }
 
 var<workgroup> wg_taken: atomic<u32>;
@@ -415,7 +419,7 @@ fn invisible(b: Brick, q: vec3<u32>) -> bool {
     }
     let m = q >> vec3<u32>(MACRO_SHIFT);
     let i = m.x + b.macro_dims.x * (m.y + b.macro_dims.y * m.z);
-    return tf[params.macro_base + b.macro_offset + i] != 0u;
+    return tf_flag(params.macro_base + b.macro_offset + i) != 0u;
 }
 
 // Samples taken and skipped by this invocation.
@@ -534,7 +538,7 @@ fn clip(o: vec3<real>, d: vec3<real>, lo: vec3<real>, hi: vec3<real>, out_t: ptr
 }
 
 fn pruned(node: u32) -> bool {
-    return SKIP && tf[node] != 0u;
+    return SKIP && tf_flag(node) != 0u;
 }
 
 // `Partition::traverse_pruned` over t in [0, inf), marching every visited block.

@@ -39,6 +39,7 @@ impl Element {
 pub(crate) struct GpuArray {
     memory: Memory,
     element: Element,
+    len: u64,
 }
 
 enum Memory {
@@ -75,7 +76,16 @@ impl GpuArray {
                 len,
             )?),
         };
-        Ok(GpuArray { memory, element })
+        Ok(GpuArray {
+            memory,
+            element,
+            len,
+        })
+    }
+
+    /// Elements it has room for.
+    pub fn len(&self) -> u64 {
+        self.len
     }
 
     /// Write `bytes` (whole elements) from element `first` on.

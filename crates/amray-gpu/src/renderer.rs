@@ -89,7 +89,8 @@ struct BrickSet {
 struct TfState {
     optics: Optics,
     words: TfWords,
-    buffer: wgpu::Buffer,
+    /// Node pruning and macrocell flags.
+    flags: GpuArray,
     table: GpuArray,
 }
 
@@ -443,7 +444,7 @@ impl GpuRenderer {
     }
 
     /// The per-transfer-function words of `optics`: compiled and uploaded unless the
-    /// last frame's optics were equal; the buffer is replaced only when it is too small.
+    /// last frame's optics were equal; the flags array is replaced only when it is too small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
         let old = match self.tf.take() {
             Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),
@@ -457,26 +458,28 @@ impl GpuRenderer {
         )?;
         let bytes: &[u8] = bytemuck::cast_slice(&words.words);
         let (old, old_table) = match old {
-            Some(o) => (Some(o.buffer), Some(o.table)),
+            Some(o) => (Some(o.flags), Some(o.table)),
             None => (None, None),
         };
-        let buffer = match old {
-            Some(old) if old.size() >= bytes.len() as u64 => old,
+        let flags = match old {
+            Some(old) if old.len() >= words.words.len() as u64 => old,
             old => {
                 if let Some(old) = old {
-                    self.uploads.gpu_bytes -= old.size();
+                    self.uploads.gpu_bytes -= old.bytes();
                 }
-                let size = (bytes.len() as u64).max(16).next_multiple_of(16);
-                self.uploads.gpu_bytes += size;
-                self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("transfer function"),
-                    size,
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                })
+                let flags = GpuArray::new(
+                    &self.ctx.device,
+                    self.storage,
+                    self.shape,
+                    "transfer function flags",
+                    Element::U32,
+                    words.words.len() as u64,
+                )?;
+                self.uploads.gpu_bytes += flags.bytes();
+                flags
             }
         };
-        self.ctx.queue.write_buffer(&buffer, 0, bytes);
+        flags.write(&self.ctx.queue, 0, bytes);
         if let Some(t) = old_table {
             self.uploads.gpu_bytes -= t.bytes();
         }
@@ -494,7 +497,7 @@ impl GpuRenderer {
         let state = self.tf.insert(TfState {
             optics: optics.clone(),
             words,
-            buffer,
+            flags,
             table,
         });
         Ok(&state.words)
@@ -689,7 +692,7 @@ impl GpuRenderer {
             },
             wgpu::BindGroupEntry {
                 binding: 4,
-                resource: tf.buffer.as_entire_binding(),
+                resource: tf.flags.binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 5,

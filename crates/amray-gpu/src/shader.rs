@@ -13,8 +13,9 @@ use crate::storage::{Storage, TextureShape};
 use crate::{BrickFormat, Result};
 
 /// The read-only arrays in the shader: name, element type, and the texture read.
-const ARRAYS: [(&str, &str, &str); 10] = [
+const ARRAYS: [(&str, &str, &str); 11] = [
     ("words", "vec4<u32>", "tex_word4"),
+    ("tf", "u32", "tex_word"),
     ("data0", "u32", "tex_word"),
     ("data1", "u32", "tex_word"),
     ("data2", "u32", "tex_word"),
@@ -32,14 +33,14 @@ pub(crate) const FIRST_BRICK_BINDING: u32 = 7;
 /// The binding of the optics table.
 pub(crate) const TABLE_BINDING: u32 = FIRST_BRICK_BINDING + 2 * BRICK_BINDINGS;
 
-/// Storage buffers and textures the shader binds: planes, tf, pixels and stats are
-/// buffers; the read-only arrays (words, the eight brick bindings, the table) are what
+/// Storage buffers and textures the shader binds: planes, pixels and stats are buffers;
+/// the read-only arrays (words, tf, the eight brick bindings, the table) are what
 /// `storage` says.
 pub(crate) fn binding_counts(storage: Storage) -> (u32, u32) {
     let arrays = ARRAYS.len() as u32;
     match storage {
-        Storage::Buffer => (4 + arrays, 0),
-        Storage::Texture => (4, arrays),
+        Storage::Buffer => (3 + arrays, 0),
+        Storage::Texture => (3, arrays),
     }
 }
 
@@ -227,7 +228,7 @@ impl Pipelines {
         entries.extend([
             storage_entry(2, true),
             array(3),
-            storage_entry(4, true),
+            array(4),
             storage_entry(5, false),
             storage_entry(6, false),
         ]);

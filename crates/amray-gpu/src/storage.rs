@@ -1,5 +1,5 @@
 //! Where the shader reads its read-only arrays from (bricks, the kD-tree's words, the
-//! optics table): [`Storage`] (textures, or storage buffers), and [`LinearTexture`], a
+//! optics table, the transfer function's flags): [`Storage`] (textures, or storage buffers), and [`LinearTexture`], a
 //! 2D array texture used as one long array of texels.
 //!
 //! Either way the shader reads each word of a brick, node and block record, and each
