@@ -4,7 +4,7 @@
 #
 #   .devbin/amray            the CLI, stripped
 #   .devbin/gpu_matches_cpu  the GPU test suite (crates/amray-gpu/tests), stripped
-#   .devbin/gpu_sweep        workgroup shape x ray set-up x brick format on data3
+#   .devbin/gpu_sweep        workgroup shape x ray set-up x brick format x storage on data3
 #   .gl/*.deb                the Vulkan/EGL loaders (the device README's recipe)
 #
 # Both folders are git-ignored; the device call carries them:
