@@ -361,6 +361,24 @@ mod tests {
             .expect("the specialised shader is valid");
         }
     }
+    /// With its arrays in textures, the shader binds no more than wgpu's downlevel limits
+    /// guarantee on every adapter (storage buffers are the scarce binding: 4 there, 8 in
+    /// WebGPU's defaults), and a texture row fits their smallest 2D texture.
+    #[test]
+    fn texture_storage_fits_every_adapter() {
+        let low = wgpu::Limits::downlevel_defaults();
+        let (buffers, textures) = super::binding_counts(Storage::Texture);
+        assert!(
+            buffers <= low.max_storage_buffers_per_shader_stage,
+            "{buffers}"
+        );
+        assert!(
+            textures <= low.max_sampled_textures_per_shader_stage,
+            "{textures}"
+        );
+        assert!(crate::storage::ROW <= low.max_texture_dimension_2d);
+    }
+
     use std::mem::{offset_of, size_of};
 
     /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
