@@ -321,6 +321,11 @@ impl GpuRenderer {
         self.layout.format
     }
 
+    /// Where the shader reads its read-only arrays from.
+    pub fn storage(&self) -> Storage {
+        self.storage
+    }
+
     /// True when ray setup and traversal run in f64 (the adapter has SHADER_F64).
     pub fn uses_f64(&self) -> bool {
         self.f64

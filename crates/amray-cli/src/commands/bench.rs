@@ -10,7 +10,7 @@ use amray::partition::Partition;
 use amray::render::{CpuRenderer, Kernel, RenderOptions, bench_view};
 use amray::synth::{Preset, SynthOptions};
 
-use super::gpu::GpuBricks;
+use super::gpu::GpuArgs;
 
 /// Arguments of `amray bench`.
 #[derive(Args, Debug)]
@@ -33,9 +33,9 @@ pub struct BenchArgs {
     /// Image height.
     #[arg(long, default_value_t = 700)]
     height: u32,
-    /// GPU brick storage (with `--backend gpu`): f32, or f16 (half the brick memory).
-    #[arg(long, value_enum, default_value_t = GpuBricks::F32)]
-    gpu_bricks: GpuBricks,
+    /// The GPU renderer's options (with `--backend gpu`).
+    #[command(flatten)]
+    gpu: GpuArgs,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -100,7 +100,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             &presets,
             args.frames,
             (args.width, args.height),
-            args.gpu_bricks,
+            args.gpu,
             args.json,
         );
     }

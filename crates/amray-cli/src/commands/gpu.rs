@@ -1,6 +1,6 @@
-//! The GPU backend in the CLI: choosing cpu, gpu or auto for `render` and the GPU's brick
-//! format (`--gpu-bricks f32|f16`), the adapter report of `info --gpu`, and
-//! `bench --backend gpu` (GPU next to CPU in one process).
+//! The GPU backend in the CLI: choosing cpu, gpu or auto for `render`, the GPU's options
+//! (`--gpu-bricks f32|f16`, `--gpu-storage texture|buffer`), the adapter report of
+//! `info --gpu`, and `bench --backend gpu` (GPU next to CPU in one process).
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
@@ -11,7 +11,7 @@ use amray::optics::Optics;
 use amray::render::{CpuRenderer, RenderOptions, RenderStats};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
-use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer};
+use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage};
 
 /// Which renderer draws the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
@@ -46,17 +46,50 @@ impl GpuBricks {
     }
 }
 
-/// A GPU renderer of field `field` of `h` whose bricks are stored as `bricks`.
-fn gpu_renderer(h: &Hierarchy, field: &str, bricks: GpuBricks) -> Result<GpuRenderer> {
-    let options = GpuOptions {
-        bricks: bricks.format(),
-        ..GpuOptions::default()
-    };
+/// Where the GPU shader reads bricks, kD-tree and optics tables from (`--gpu-storage`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
+pub enum GpuStorage {
+    /// Textures read with exact loads (no filtering).
+    #[default]
+    Texture,
+    /// Storage buffers.
+    Buffer,
+}
+
+/// The GPU renderer's options on the command line.
+#[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GpuArgs {
+    /// GPU brick storage: f32 (exact), or f16 (half the GPU memory; each sample within
+    /// 2^-12 of its brick's value range, images within 2e-3 of their maximum).
+    #[arg(long, value_enum, default_value_t = GpuBricks::F32)]
+    pub gpu_bricks: GpuBricks,
+    /// Where the GPU reads bricks, kD-tree and optics tables from: textures or storage
+    /// buffers. The image is the same; which is faster depends on the GPU.
+    #[arg(long, value_enum, default_value_t = GpuStorage::Texture)]
+    pub gpu_storage: GpuStorage,
+}
+
+impl GpuArgs {
+    /// The renderer's options.
+    pub fn options(self) -> GpuOptions {
+        GpuOptions {
+            bricks: self.gpu_bricks.format(),
+            storage: match self.gpu_storage {
+                GpuStorage::Texture => Storage::Texture,
+                GpuStorage::Buffer => Storage::Buffer,
+            },
+            ..GpuOptions::default()
+        }
+    }
+}
+
+/// A GPU renderer of field `field` of `h` with the options of `gpu`.
+fn gpu_renderer(h: &Hierarchy, field: &str, gpu: GpuArgs) -> Result<GpuRenderer> {
     let ctx = GpuContext::new()?;
     Ok(GpuRenderer::with_options(
         ctx,
         CpuRenderer::new(h, field)?,
-        options,
+        gpu.options(),
     )?)
 }
 
@@ -69,16 +102,16 @@ pub enum AnyRenderer {
 }
 
 impl AnyRenderer {
-    /// Build the renderer `backend` asks for (a GPU one with `bricks`), saying which one
-    /// `auto` chose.
+    /// Build the renderer `backend` asks for (a GPU one with the options of `gpu_args`),
+    /// saying which one `auto` chose.
     pub fn new(
         backend: Backend,
-        bricks: GpuBricks,
+        gpu_args: GpuArgs,
         h: &Hierarchy,
         field: &str,
     ) -> Result<AnyRenderer> {
         let gpu = || -> Result<AnyRenderer> {
-            let r = gpu_renderer(h, field, bricks).context("starting the GPU renderer")?;
+            let r = gpu_renderer(h, field, gpu_args).context("starting the GPU renderer")?;
             Ok(AnyRenderer::Gpu(Box::new(r)))
         };
         let r = match backend {
@@ -95,11 +128,12 @@ impl AnyRenderer {
         if let AnyRenderer::Gpu(g) = &r {
             let rep = &g.context().report;
             println!(
-                "backend gpu: {} ({}, {}), {} bricks",
+                "backend gpu: {} ({}, {}), {} bricks in {}s",
                 rep.name,
                 rep.backend,
                 rep.driver,
-                g.brick_format().name()
+                g.brick_format().name(),
+                g.storage().name()
             );
         } else if backend == Backend::Auto {
             println!("backend auto: using the CPU");
@@ -175,6 +209,8 @@ struct BenchRow {
 struct BenchReport {
     backend: &'static str,
     bricks: &'static str,
+    /// Where the shader reads its arrays from: texture or buffer.
+    storage: &'static str,
     adapter: String,
     adapter_backend: String,
     driver: String,
@@ -217,9 +253,10 @@ pub fn bench(
     presets: &[Preset],
     frames: u32,
     size: (u32, u32),
-    bricks: GpuBricks,
+    gpu_args: GpuArgs,
     json: bool,
 ) -> Result<()> {
+    let bricks = gpu_args.gpu_bricks;
     let opts = RenderOptions::default();
     let mut sizes = vec![size];
     if size != (1920, 1080) {
@@ -229,12 +266,13 @@ pub fn bench(
     let mut adapter = None;
     for &preset in presets {
         let h = preset.generate(&SynthOptions::default())?;
-        let mut gpu = gpu_renderer(&h, "density", bricks).context("starting the GPU renderer")?;
+        let mut gpu = gpu_renderer(&h, "density", gpu_args).context("starting the GPU renderer")?;
         if adapter.is_none() {
             let r = gpu.context().report.clone();
             if !json {
                 print!("{r}");
                 println!("bricks:       {}", bricks.format().name());
+                println!("storage:      {}", gpu.storage().name());
             }
             adapter = Some(r);
         }
@@ -309,6 +347,7 @@ pub fn bench(
         let report = BenchReport {
             backend: "gpu",
             bricks: bricks.format().name(),
+            storage: gpu_args.options().storage.name(),
             adapter: a.name,
             adapter_backend: a.backend,
             driver: format!("{} ({})", a.driver, a.driver_info),

@@ -99,7 +99,7 @@ fn prepare(
     for (source, h) in opened {
         h.field_index(&scene.field)
             .with_context(|| format!("in {}", h.origin()))?;
-        let renderer = AnyRenderer::new(args.backend, args.gpu_bricks, &h, &scene.field)?;
+        let renderer = AnyRenderer::new(args.backend, args.gpu, &h, &scene.field)?;
         if let Some(f) = &range_field {
             let index = h
                 .field_index(f)

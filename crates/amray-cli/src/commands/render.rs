@@ -14,7 +14,7 @@ use amray::optics::{ColormapTf, Scale, TransferFunction};
 use amray::render::{Interpolation, RenderOptions};
 use amray::scene::{DataSource, ImageSize, Scene};
 
-use super::gpu::{AnyRenderer, Backend, GpuBricks};
+use super::gpu::{AnyRenderer, Backend, GpuArgs};
 use crate::dataset;
 use crate::progress;
 
@@ -129,10 +129,8 @@ pub struct RenderArgs {
     /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
-    /// GPU brick storage: f32 (exact), or f16 (half the GPU memory; each sample within
-    /// 2^-12 of its brick's value range, images within 2e-3 of their maximum).
-    #[arg(long, value_enum, default_value_t = GpuBricks::F32)]
-    pub gpu_bricks: GpuBricks,
+    #[command(flatten)]
+    pub gpu: GpuArgs,
 }
 
 /// Transfer function kinds on the command line.
@@ -214,7 +212,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     );
     found.print();
     let mut scene = build_scene(args, base, data, &h)?;
-    let mut renderer = AnyRenderer::new(args.backend, args.gpu_bricks, &h, &scene.field)?;
+    let mut renderer = AnyRenderer::new(args.backend, args.gpu, &h, &scene.field)?;
     let optics = renderer.cpu().optics(&scene.transfer_function)?;
     let frame = scene.camera.frame(scene.image.width, scene.image.height)?;
     if let Some(up) = frame.up_replaced {

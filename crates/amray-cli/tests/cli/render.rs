@@ -152,41 +152,81 @@ fn bad_requests_fail_clearly_without_output() {
     );
 }
 
+/// A 32-pixel projection of data1 along z into `dir/name`, with `extra` arguments.
+fn render_data1(
+    dir: &std::path::Path,
+    name: &str,
+    extra: &[&str],
+) -> (std::process::Output, std::path::PathBuf) {
+    let out = dir.join(name);
+    let mut args = vec![
+        "render",
+        "--synth",
+        "data1",
+        "--tf",
+        "projection",
+        "--view",
+        "z",
+        "--width",
+        "32",
+        "-o",
+    ];
+    args.push(out.to_str().unwrap());
+    args.extend_from_slice(extra);
+    (amray(&args), out)
+}
+
+/// True when a GPU render failed for want of an adapter and that is allowed (else the
+/// failure is the test's).
+fn skipped_without_adapter(gpu: &std::process::Output) -> bool {
+    if gpu.status.success() {
+        return false;
+    }
+    let err = String::from_utf8_lossy(&gpu.stderr);
+    assert!(
+        std::env::var("AMRAY_REQUIRE_GPU").as_deref() != Ok("1"),
+        "AMRAY_REQUIRE_GPU=1 but the GPU render failed: {err}"
+    );
+    assert!(err.contains("no GPU adapter"), "{err}");
+    eprintln!("note: skipping, no adapter: {err}");
+    true
+}
+
+/// `--gpu-storage buffer` and `texture`: the GPU says which it used, and the images are
+/// byte for byte the same.
+#[test]
+fn gpu_storage_does_not_change_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut images = Vec::new();
+    for storage in ["texture", "buffer"] {
+        let name = format!("{storage}.npy");
+        let args = ["--backend", "gpu", "--gpu-storage", storage];
+        let (gpu, path) = render_data1(dir.path(), &name, &args);
+        if skipped_without_adapter(&gpu) {
+            return;
+        }
+        let stdout = String::from_utf8_lossy(&gpu.stdout);
+        assert!(
+            stdout.contains(&format!("bricks in {storage}s")),
+            "{stdout}"
+        );
+        images.push(std::fs::read(path).unwrap());
+    }
+    assert!(images[0].len() > 32 * 32 * 4);
+    assert!(images[0] == images[1], "images differ by storage");
+}
+
 /// `--backend gpu --gpu-bricks f16`: the GPU says which bricks it used and the image is
 /// the CPU's within the f16 tolerance (2e-3 of the maximum), yet not identical to it (the
 /// f16 path is taken). Skipped without an adapter unless `AMRAY_REQUIRE_GPU=1`.
 #[test]
 fn gpu_f16_bricks_render_close_to_the_cpu() {
     let dir = tempfile::tempdir().unwrap();
-    let render = |name: &str, extra: &[&str]| {
-        let out = dir.path().join(name);
-        let mut args = vec![
-            "render",
-            "--synth",
-            "data1",
-            "--tf",
-            "projection",
-            "--view",
-            "z",
-            "--width",
-            "32",
-            "-o",
-        ];
-        args.push(out.to_str().unwrap());
-        args.extend_from_slice(extra);
-        (amray(&args), out)
-    };
+    let render = |name: &str, extra: &[&str]| render_data1(dir.path(), name, extra);
     let (cpu, cpu_path) = render("cpu.npy", &[]);
     assert!(cpu.status.success());
     let (gpu, gpu_path) = render("gpu.npy", &["--backend", "gpu", "--gpu-bricks", "f16"]);
-    if !gpu.status.success() {
-        let err = String::from_utf8_lossy(&gpu.stderr);
-        assert!(
-            std::env::var("AMRAY_REQUIRE_GPU").as_deref() != Ok("1"),
-            "AMRAY_REQUIRE_GPU=1 but the GPU render failed: {err}"
-        );
-        assert!(err.contains("no GPU adapter"), "{err}");
-        eprintln!("note: skipping, no adapter: {err}");
+    if skipped_without_adapter(&gpu) {
         return;
     }
     let stdout = String::from_utf8_lossy(&gpu.stdout);
