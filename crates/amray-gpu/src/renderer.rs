@@ -449,7 +449,8 @@ impl GpuRenderer {
     }
 
     /// The per-transfer-function words of `optics`: compiled and uploaded unless the
-    /// last frame's optics were equal; the flags array is replaced only when it is too small.
+    /// last frame's optics were equal; the flags array is replaced only when it is too
+    /// small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
         let old = match self.tf.take() {
             Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),

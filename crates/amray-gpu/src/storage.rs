@@ -1,13 +1,14 @@
 //! Where the shader reads its read-only arrays from (bricks, the kD-tree's words, the
-//! optics table, the transfer function's flags): [`Storage`] (textures, or storage buffers), and [`LinearTexture`], a
-//! 2D array texture used as one long array of texels.
+//! optics table, the transfer function's flags): [`Storage`] (textures, or storage
+//! buffers), and [`LinearTexture`], a 2D array texture used as one long array of texels.
 //!
 //! Either way the shader reads each word of a brick, node and block record, and each
 //! `vec4<f32>` entry of a table, exactly (`textureLoad`, no sampler), and does its own
 //! nearest, trilinear and table interpolation as the CPU renderer does; so both give
 //! the same image bit for bit, and nothing needs `FLOAT32_FILTERABLE`. They differ only
-//! in the memory path, and which is faster depends on the GPU: on lavapipe textures were faster (numbers in
-//! `bench/gpu-lavapipe.md`); `examples/gpu_sweep.rs` times both on a new GPU.
+//! in the memory path, and which is faster depends on the GPU: on lavapipe textures
+//! were faster (numbers in `bench/gpu-lavapipe.md`); `examples/gpu_sweep.rs` times both
+//! on a new GPU.
 //!
 //! A linear texture is not a 3D atlas: texel `i` lies at column `i mod W`, row
 //! `(i / W) mod R`, layer `i / (W R)`, with `W` = [`ROW`] and `R` the largest power of two
