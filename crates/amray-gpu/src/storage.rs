@@ -11,10 +11,11 @@
 //! on a new GPU.
 //!
 //! A linear texture is not a 3D atlas: texel `i` lies at column `i mod W`, row
-//! `(i / W) mod R`, layer `i / (W R)`, with `W` = [`ROW`] and `R` the largest power of two
-//! the adapter allows as a texture's height, so that the shader splits an index with
-//! shifts and masks, and bricks keep the layout they have in buffers (no packing
-//! problem, see `layout.rs`).
+//! `(i / W) mod R`, layer `i / (W R)`, with `W` = [`ROW`] and `R` = [`LAYER_ROWS`] (or
+//! the largest power of two below the adapter's texture height), so that the shader
+//! splits an index with shifts and masks, and bricks keep the layout they have in
+//! buffers (no packing problem, see `layout.rs`). An array of one layer takes the rows it
+//! needs; one of several takes whole layers, so `R` bounds what the last layer wastes.
 
 use crate::context::checked;
 use crate::{Error, Result};
@@ -42,6 +43,11 @@ impl Storage {
 /// Texels per row: a power of two, and the 2048 that every adapter allows.
 pub(crate) const ROW: u32 = 2048;
 
+/// Rows per layer: a power of two, the 2048 that every adapter allows, so that a layer
+/// holds 4 Mi texels (16 MiB of brick words), the most a multi-layer array's last layer
+/// leaves unused; 2048 layers (an H100's, lavapipe's) then hold 8 Gi texels.
+pub(crate) const LAYER_ROWS: u32 = 2048;
+
 /// How texel indices map to texture coordinates on one adapter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct TextureShape {
@@ -54,11 +60,11 @@ pub(crate) struct TextureShape {
 }
 
 impl TextureShape {
-    /// The shape for `limits`: layers as tall as the adapter allows (or `max_rows`), in
-    /// a power of two.
+    /// The shape for `limits`: layers of [`LAYER_ROWS`] rows, or fewer where the adapter
+    /// (or `max_rows`) allows fewer, in a power of two.
     pub fn new(limits: &wgpu::Limits, max_rows: Option<u32>) -> TextureShape {
-        let height = limits
-            .max_texture_dimension_2d
+        let height = LAYER_ROWS
+            .min(limits.max_texture_dimension_2d)
             .min(max_rows.unwrap_or(u32::MAX))
             .max(1);
         TextureShape {
@@ -256,6 +262,14 @@ mod tests {
     fn extents_hold_every_texel() {
         let capped = TextureShape::new(&wgpu::Limits::default(), Some(5));
         assert_eq!(capped.rows_per_layer(), 4);
+        // An adapter's taller textures do not make layers taller: the last layer of a
+        // large array wastes at most 4 Mi texels.
+        let tall = shape(16384, 2048);
+        assert_eq!(tall.rows_per_layer(), LAYER_ROWS as u64);
+        let len = 5 * (ROW as u64 * LAYER_ROWS as u64) + 1;
+        let e = tall.extent(len);
+        let texels = e.width as u64 * e.height as u64 * e.depth_or_array_layers as u64;
+        assert!(texels >= len && texels - len < ROW as u64 * LAYER_ROWS as u64);
         let s = shape(6, 8); // 4 rows a layer: the power of two below 6
         let e = |len| {
             let e = s.extent(len);
