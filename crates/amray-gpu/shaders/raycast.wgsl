@@ -125,7 +125,7 @@ struct Params {
 // Texel `i` of a linear texture (`storage.rs`): column, row, and layer by shifts that the
 // host replaces with the adapter's.
 const TEX_ROW_SHIFT: u32 = 11u;
-const TEX_LAYER_SHIFT: u32 = 22u;
+const TEX_LAYER_SHIFT: u32 = 19u;
 
 fn tex_at(i: u32) -> vec2<u32> {
     let rows = (1u << (TEX_LAYER_SHIFT - TEX_ROW_SHIFT)) - 1u;

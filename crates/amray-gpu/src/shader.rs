@@ -121,7 +121,7 @@ impl Specialisation {
                 &format!("const TEX_ROW_SHIFT: u32 = {}u;", self.shape.row_shift),
             )
             .replace(
-                "const TEX_LAYER_SHIFT: u32 = 22u;",
+                "const TEX_LAYER_SHIFT: u32 = 19u;",
                 &format!("const TEX_LAYER_SHIFT: u32 = {}u;", self.shape.layer_shift),
             );
         if self.storage == Storage::Texture {
@@ -305,8 +305,8 @@ mod tests {
     /// that is a texture is rewritten, and the result is valid WGSL.
     #[test]
     fn specialisation_replaces_every_constant() {
-        // Layers of 1024 rows, not the default 2048: the shift must be written.
-        let shape = TextureShape::new(&wgpu::Limits::default(), Some(1024));
+        // Layers of 128 rows, not the default 256: the shift must be written.
+        let shape = TextureShape::new(&wgpu::Limits::default(), Some(128));
         for storage in [Storage::Texture, Storage::Buffer] {
             let source = Specialisation {
                 f64: false,
@@ -326,7 +326,7 @@ mod tests {
                 "const CHUNKS: u32 = 2u;".into(),
                 "const F16: bool = true;".into(),
                 "const TEX_ROW_SHIFT: u32 = 11u;".into(),
-                "const TEX_LAYER_SHIFT: u32 = 21u;".into(),
+                "const TEX_LAYER_SHIFT: u32 = 18u;".into(),
             ];
             let textures = storage == Storage::Texture;
             for (name, ..) in ARRAYS {

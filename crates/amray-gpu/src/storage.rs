@@ -43,10 +43,12 @@ impl Storage {
 /// Texels per row: a power of two, and the 2048 that every adapter allows.
 pub(crate) const ROW: u32 = 2048;
 
-/// Rows per layer: a power of two, the 2048 that every adapter allows, so that a layer
-/// holds 4 Mi texels (16 MiB of brick words), the most a multi-layer array's last layer
-/// leaves unused; 2048 layers (an H100's, lavapipe's) then hold 8 Gi texels.
-pub(crate) const LAYER_ROWS: u32 = 2048;
+/// Rows per layer: a power of two, so that a layer holds 512 Ki texels (2 MiB of brick
+/// words), the most a multi-layer array's last layer leaves unused. 2048 layers (an
+/// H100's, lavapipe's) hold 1 Gi texels, the 256 every adapter allows 128 Mi. Taller
+/// layers were no faster on lavapipe (data3's bricks in 18 layers of 256 rows or in one
+/// of 4490 rows: within the noise of alternating runs).
+pub(crate) const LAYER_ROWS: u32 = 256;
 
 /// How texel indices map to texture coordinates on one adapter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -263,7 +265,7 @@ mod tests {
         let capped = TextureShape::new(&wgpu::Limits::default(), Some(5));
         assert_eq!(capped.rows_per_layer(), 4);
         // An adapter's taller textures do not make layers taller: the last layer of a
-        // large array wastes at most 4 Mi texels.
+        // large array wastes less than a layer.
         let tall = shape(16384, 2048);
         assert_eq!(tall.rows_per_layer(), LAYER_ROWS as u64);
         let len = 5 * (ROW as u64 * LAYER_ROWS as u64) + 1;
