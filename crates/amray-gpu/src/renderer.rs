@@ -449,8 +449,8 @@ impl GpuRenderer {
     }
 
     /// The per-transfer-function words of `optics`: compiled and uploaded unless the
-    /// last frame's optics were equal; the flags array is replaced only when it is too
-    /// small.
+    /// last frame's optics were equal; the flags and the table are replaced only when
+    /// they are too small.
     fn prepare_tf(&mut self, optics: &Optics) -> Result<&TfWords> {
         let old = match self.tf.take() {
             Some(t) if &t.optics == optics => return Ok(&self.tf.insert(t).words),
@@ -462,44 +462,16 @@ impl GpuRenderer {
             optics,
             &self.layout,
         )?;
-        let bytes: &[u8] = bytemuck::cast_slice(&words.words);
-        let (old, old_table) = match old {
+        let (old_flags, old_table) = match old {
             Some(o) => (Some(o.flags), Some(o.table)),
             None => (None, None),
         };
-        let flags = match old {
-            Some(old) if old.len() >= words.words.len() as u64 => old,
-            old => {
-                if let Some(old) = old {
-                    self.uploads.gpu_bytes -= old.bytes();
-                }
-                let flags = GpuArray::new(
-                    &self.ctx.device,
-                    self.storage,
-                    self.shape,
-                    "transfer function flags",
-                    Element::U32,
-                    words.words.len() as u64,
-                )?;
-                self.uploads.gpu_bytes += flags.bytes();
-                flags
-            }
-        };
-        flags.write(&self.ctx.queue, 0, bytes);
-        if let Some(t) = old_table {
-            self.uploads.gpu_bytes -= t.bytes();
-        }
-        let entries = &words.entries;
-        let table = GpuArray::new(
-            &self.ctx.device,
-            self.storage,
-            self.shape,
-            "optics table",
-            Element::F32x4,
-            entries.len() as u64,
-        )?;
-        table.write(&self.ctx.queue, 0, bytemuck::cast_slice(entries));
-        self.uploads.gpu_bytes += table.bytes();
+        let (flag_len, table_len) = (words.words.len() as u64, words.entries.len() as u64);
+        let flags =
+            self.reuse_or_new(old_flags, "transfer function flags", Element::U32, flag_len)?;
+        flags.write(&self.ctx.queue, 0, bytemuck::cast_slice(&words.words));
+        let table = self.reuse_or_new(old_table, "optics table", Element::F32x4, table_len)?;
+        table.write(&self.ctx.queue, 0, bytemuck::cast_slice(&words.entries));
         let state = self.tf.insert(TfState {
             optics: optics.clone(),
             words,
@@ -507,6 +479,29 @@ impl GpuRenderer {
             table,
         });
         Ok(&state.words)
+    }
+
+    /// `old` if it has room for `len` elements, else a new array (the GPU memory count
+    /// follows).
+    fn reuse_or_new(
+        &mut self,
+        old: Option<GpuArray>,
+        label: &str,
+        element: Element,
+        len: u64,
+    ) -> Result<GpuArray> {
+        match old {
+            Some(old) if old.len() >= len => Ok(old),
+            old => {
+                if let Some(old) = old {
+                    self.uploads.gpu_bytes -= old.bytes();
+                }
+                let device = &self.ctx.device;
+                let new = GpuArray::new(device, self.storage, self.shape, label, element, len)?;
+                self.uploads.gpu_bytes += new.bytes();
+                Ok(new)
+            }
+        }
     }
 
     /// Allocate the output buffers of a `width` x `height` frame now rather than in the
