@@ -253,6 +253,49 @@ fn mu_is_an_option() {
     }
 }
 
+/// The no_temperature output made comoving (ComovingCoordinates = 1 and a cosmology in
+/// its parameter file): Temperature is derived with the cosmology's velocity unit, Enzo's
+/// `VelocityUnits`, in place of LengthUnits/TimeUnits, so every value scales by the
+/// square of their ratio; without the cosmology there is no Temperature.
+#[test]
+fn a_comoving_output_derives_temperature_in_cosmology_units() {
+    let src = fixture("no_temperature/DD0000");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("DD0000");
+    std::fs::create_dir(&out).unwrap();
+    for entry in std::fs::read_dir(&src).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, out.join(path.file_name().unwrap())).unwrap();
+    }
+    let param = out.join("DD0000");
+    let text = std::fs::read_to_string(&param).unwrap();
+    assert!(text.contains("ComovingCoordinates                   = 0"));
+    let comoving = text.replace(
+        "ComovingCoordinates                   = 0",
+        "ComovingCoordinates                   = 1",
+    );
+    std::fs::write(&param, &comoving).unwrap();
+    let without = enzo::read(&param).unwrap();
+    assert!(without.read_field(0, 0, "Temperature").is_err());
+
+    let cosmology = "CosmologyHubbleConstantNow = 0.7\nCosmologyOmegaMatterNow = 0.3\n\
+        CosmologyComovingBoxSize = 0.3\nCosmologyInitialRedshift = 99\n\
+        CosmologyCurrentRedshift = 15\n";
+    std::fs::write(&param, format!("{comoving}{cosmology}")).unwrap();
+    let base = enzo::read(&fixture("no_temperature/DD0000/DD0000")).unwrap();
+    let cosmic = enzo::read_with(&param, &Default::default()).unwrap();
+    assert!(cosmic.derived_fields()[0].how.contains("cosmology"));
+    let file_velocity = 3.0857e21 / 31556952000000.0;
+    let cosmic_velocity = 1.22475e7 * 0.3 * 0.3f64.sqrt() * 100.0f64.sqrt();
+    let scale = (cosmic_velocity / file_velocity).powi(2);
+    let a = base.read_field(1, 0, "Temperature").unwrap();
+    let b = cosmic.hierarchy.read_field(1, 0, "Temperature").unwrap();
+    assert!(!a.is_empty() && a.len() == b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((y / x / scale as f32 - 1.0).abs() < 1e-5, "{x} {y} {scale}");
+    }
+}
+
 #[test]
 fn a_field_that_exists_neither_way_lists_the_fields() {
     let h = enzo::read(&fixture("no_temperature/DD0000")).unwrap();

@@ -32,7 +32,7 @@ pub mod temperature;
 
 use std::path::{Path, PathBuf};
 
-pub use params::Units;
+pub use params::{Cosmology, Units};
 pub use reader::{DerivedField, EnzoOptions, EnzoOutput, read, read_with};
 pub use temperature::DEFAULT_MU;
 

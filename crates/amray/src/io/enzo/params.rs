@@ -1,7 +1,8 @@
 //! The Enzo parameter file (`DD0000/DD0000`): the top grid, the domain, the time, the
-//! gas and unit constants, which outputs were written (`OutputTemperature`,
-//! `WriteGhostZones`) and the baryon field names (`DataLabel[i]`). Only what the reader
-//! needs is kept; every other line is skipped, whatever it holds.
+//! gas and unit constants (for comoving runs, the cosmology they follow from), which
+//! outputs were written (`OutputTemperature`, `WriteGhostZones`) and the baryon field
+//! names (`DataLabel[i]`). Only what the reader needs is kept; every other line is
+//! skipped, whatever it holds.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -16,8 +17,9 @@ pub(super) const MAX_DIM: i64 = i32::MAX as i64;
 /// is a few dozen.
 const MAX_LABELS: usize = 1024;
 
-/// CGS values of Enzo's code units; each is 1 when the file does not give it, as in
-/// Enzo's own `GetUnits` for non-cosmological runs.
+/// CGS values of Enzo's code units. In a non-cosmological run each is 1 when the file
+/// does not give it, as in Enzo's own `GetUnits`, and velocity is length over time; in a
+/// comoving run they follow from the cosmology ([`Units::cosmological`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Units {
     /// `LengthUnits`: cm per code length.
@@ -26,14 +28,66 @@ pub struct Units {
     pub time: f64,
     /// `DensityUnits`: g cm^-3 per code density.
     pub density: f64,
+    /// cm/s per code velocity.
+    pub velocity: f64,
 }
 
+/// Centimetres in a megaparsec, as Enzo defines it (`Mpc_cm`).
+const MPC_CM: f64 = 3.0857e24;
+
 impl Units {
-    /// cm/s per code velocity: `LengthUnits / TimeUnits`.
-    pub fn velocity(&self) -> f64 {
-        self.length / self.time
+    /// Non-cosmological units: velocity is `LengthUnits / TimeUnits`.
+    pub fn new(length: f64, time: f64, density: f64) -> Units {
+        Units {
+            length,
+            time,
+            density,
+            velocity: length / time,
+        }
+    }
+
+    /// The units of a comoving run at redshift `c.current_redshift`, as Enzo's
+    /// `CosmologyGetUnits` defines them: with `ρ0 = 3 Ω_m H0² / (8πG)`, density
+    /// `ρ0 (1+z)³`, length `box Mpc / h / (1+z)` (proper), time
+    /// `1 / sqrt(4πG ρ0 (1+z_i)³)`, and velocity the comoving length unit over the time
+    /// unit times `a_i = 1/(1+z_i)` (Enzo's velocities are `a dx/dt` in code units). The
+    /// numbers are Enzo's (`1.8788e-29 Ω_m h²` g cm⁻³, `2.519445e17 / sqrt(Ω_m) / h` s,
+    /// `1.22475e7 box sqrt(Ω_m)` cm/s), so that temperatures match what Enzo and yt derive.
+    pub fn cosmological(c: &Cosmology) -> Units {
+        let (h, om, bx) = (c.hubble, c.omega_matter, c.box_size);
+        let (z, zi) = (1.0 + c.current_redshift, 1.0 + c.initial_redshift);
+        Units {
+            density: 1.8788e-29 * om * h * h * z.powi(3),
+            length: MPC_CM * bx / h / z,
+            time: 2.519445e17 / om.sqrt() / h / zi.powf(1.5),
+            velocity: 1.22475e7 * bx * om.sqrt() * zi.sqrt(),
+        }
     }
 }
+
+/// The cosmology of a comoving run (`Cosmology*` parameters).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cosmology {
+    /// `CosmologyHubbleConstantNow`: h, H0 in units of 100 km/s/Mpc.
+    pub hubble: f64,
+    /// `CosmologyOmegaMatterNow`.
+    pub omega_matter: f64,
+    /// `CosmologyComovingBoxSize`: the domain's edge in comoving Mpc/h.
+    pub box_size: f64,
+    /// `CosmologyInitialRedshift`: where the run started (its time unit's epoch).
+    pub initial_redshift: f64,
+    /// `CosmologyCurrentRedshift`: this output's redshift.
+    pub current_redshift: f64,
+}
+
+/// The parameters a comoving run's units need, in the order of [`Cosmology`]'s fields.
+pub(super) const COSMOLOGY_KEYS: [&str; 5] = [
+    "CosmologyHubbleConstantNow",
+    "CosmologyOmegaMatterNow",
+    "CosmologyComovingBoxSize",
+    "CosmologyInitialRedshift",
+    "CosmologyCurrentRedshift",
+];
 
 /// What the reader uses from the parameter file.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,13 +110,17 @@ pub(super) struct Parameters {
     pub dual_energy: bool,
     /// `ComovingCoordinates`: units follow from the cosmology, not from the file.
     pub comoving: bool,
+    /// The cosmology, when the file gives every one of [`COSMOLOGY_KEYS`].
+    pub cosmology: Option<Cosmology>,
     /// `OutputTemperature`: a `Temperature` dataset was written beside the baryon fields.
     pub output_temperature: bool,
     /// `WriteGhostZones`: datasets hold the ghost zones too.
     pub write_ghost_zones: bool,
-    /// Code units, and whether the file gave `LengthUnits` and `TimeUnits`.
+    /// Code units: from the cosmology in a comoving run that gives it, else from
+    /// `LengthUnits`, `TimeUnits` and `DensityUnits`.
     pub units: Units,
-    /// True when `LengthUnits` and `TimeUnits` were both in the file.
+    /// True when the units are known: a comoving run with its cosmology, or another run
+    /// with `LengthUnits` and `TimeUnits`.
     pub units_given: bool,
     /// `DataLabel[i]` in order of `i`: the baryon field names.
     pub labels: Vec<String>,
@@ -121,10 +179,34 @@ impl Parameters {
         let right = need("DomainRightEdge")?.floats3("DomainRightEdge")?;
         let length = opt_float("LengthUnits")?;
         let time_units = opt_float("TimeUnits")?;
-        let units = Units {
-            length: length.unwrap_or(1.0),
-            time: time_units.unwrap_or(1.0),
-            density: opt_float("DensityUnits")?.unwrap_or(1.0),
+        let comoving = flag("ComovingCoordinates")?;
+        let mut c = [f64::NAN; 5];
+        let mut complete = true;
+        for (v, key) in c.iter_mut().zip(COSMOLOGY_KEYS) {
+            match opt_float(key)? {
+                Some(x) => *v = x,
+                None => complete = false,
+            }
+        }
+        let cosmology = complete.then_some(Cosmology {
+            hubble: c[0],
+            omega_matter: c[1],
+            box_size: c[2],
+            initial_redshift: c[3],
+            current_redshift: c[4],
+        });
+        // Enzo ignores `LengthUnits` and `TimeUnits` in a comoving run.
+        let (units, units_given) = match (comoving, cosmology) {
+            (true, Some(c)) => (Units::cosmological(&c), true),
+            (true, None) => (Units::new(1.0, 1.0, 1.0), false),
+            (false, _) => (
+                Units::new(
+                    length.unwrap_or(1.0),
+                    time_units.unwrap_or(1.0),
+                    opt_float("DensityUnits")?.unwrap_or(1.0),
+                ),
+                length.is_some() && time_units.is_some(),
+            ),
         };
         labels.sort_by_key(|(n, _)| *n);
         for (k, (n, v)) in labels.iter().enumerate() {
@@ -145,11 +227,12 @@ impl Parameters {
                 .map(|v| v.int("HydroMethod"))
                 .transpose()?,
             dual_energy: flag("DualEnergyFormalism")?,
-            comoving: flag("ComovingCoordinates")?,
+            comoving,
+            cosmology,
             output_temperature: flag("OutputTemperature")?,
             write_ghost_zones: flag("WriteGhostZones")?,
             units,
-            units_given: length.is_some() && time_units.is_some(),
+            units_given,
             labels: labels.iter().map(|(_, v)| v.word().to_string()).collect(),
         })
     }
@@ -201,5 +284,48 @@ mod tests {
                 .what
                 .contains("DataLabel")
         );
+    }
+
+    const COSMOLOGY: &str = "ComovingCoordinates = 1\nCosmologyHubbleConstantNow = 0.7\n\
+        CosmologyOmegaMatterNow = 0.3\nCosmologyComovingBoxSize = 0.3\n\
+        CosmologyInitialRedshift = 99\nCosmologyCurrentRedshift = 15\n";
+
+    /// A comoving run's units are Enzo's cosmology units, checked against their
+    /// definitions from G, the megaparsec and H0 = 100 h km/s/Mpc; its `LengthUnits` and
+    /// `TimeUnits` lines are ignored, as Enzo ignores them.
+    #[test]
+    fn comoving_units_follow_from_the_cosmology() {
+        let p = Parameters::parse(&format!("{TEXT}{COSMOLOGY}")).unwrap();
+        assert!(p.comoving && p.units_given);
+        let (h, om, bx, z, zi) = (0.7, 0.3, 0.3, 15.0, 99.0);
+        let g = 6.67428e-8; // Enzo's GravConst
+        let h0 = 100.0 * h * 1e5 / MPC_CM; // s^-1
+        let rho0 = 3.0 * om * h0 * h0 / (8.0 * std::f64::consts::PI * g);
+        let time = 1.0 / (4.0 * std::f64::consts::PI * g * rho0 * (1.0f64 + zi).powi(3)).sqrt();
+        let comoving_length = MPC_CM * bx / h;
+        let want = Units {
+            density: rho0 * (1.0f64 + z).powi(3),
+            length: comoving_length / (1.0 + z),
+            time,
+            velocity: comoving_length / time / (1.0 + zi),
+        };
+        let u = p.units;
+        for (got, want, what) in [
+            (u.density, want.density, "density"),
+            (u.length, want.length, "length"),
+            (u.time, want.time, "time"),
+            (u.velocity, want.velocity, "velocity"),
+        ] {
+            // Enzo's constants were rounded from older values of G and the megaparsec:
+            // they differ from these definitions by up to 2.6e-4.
+            assert!(
+                (got / want - 1.0).abs() < 5e-4,
+                "{what}: {got} against {want}"
+            );
+        }
+        // Without every Cosmology* line the units are unknown, LengthUnits or not.
+        let partial = COSMOLOGY.replace("CosmologyCurrentRedshift = 15\n", "");
+        let p = Parameters::parse(&format!("{TEXT}{partial}")).unwrap();
+        assert!(p.comoving && !p.units_given && p.cosmology.is_none());
     }
 }

@@ -9,7 +9,7 @@
 //! is the file's `Gamma` (Enzo's default 5/3 when absent); `μ` is the caller's, else
 //! the file's `Mu`, else 0.6 (as yt does for runs without chemistry).
 
-use super::params::Parameters;
+use super::params::{COSMOLOGY_KEYS, Parameters};
 use crate::FieldArray;
 
 /// Hydrogen mass in g, as Enzo's `phys_constants.h` gives it (`mh`).
@@ -74,23 +74,33 @@ impl Recipe {
             return Err("it needs GasEnergy, or TotalEnergy and x-, y-, z-velocity".into());
         };
         if p.comoving && !p.units_given {
-            return Err(
-                "the run is comoving and the parameter file gives no LengthUnits/TimeUnits".into(),
-            );
+            return Err(format!(
+                "the run is comoving and the parameter file does not give its cosmology \
+                 (it needs {})",
+                COSMOLOGY_KEYS.join(", ")
+            ));
         }
         let gamma = p.gamma.unwrap_or(5.0 / 3.0);
         let mu = mu.or(p.mu).unwrap_or(DEFAULT_MU);
-        let v = p.units.velocity();
+        let v = p.units.velocity;
+        let unit = match (p.comoving, p.cosmology) {
+            (true, Some(c)) => format!(
+                "the velocity unit of the cosmology (h = {}, Omega_m = {}, box {} Mpc/h, \
+                 z_initial = {})",
+                c.hubble, c.omega_matter, c.box_size, c.initial_redshift
+            ),
+            _ => "LengthUnits/TimeUnits".to_string(),
+        };
         let factor = (gamma - 1.0) * mu * M_H * v * v / K_B;
         if !(factor.is_finite() && factor > 0.0) {
             return Err(format!(
-                "the conversion factor (Gamma - 1) mu m_H (LengthUnits/TimeUnits)^2 / k_B is \
-                 {factor} with Gamma = {gamma}, mu = {mu}, velocity unit {v} cm/s"
+                "the conversion factor (Gamma - 1) mu m_H v_unit^2 / k_B is {factor} with \
+                 Gamma = {gamma}, mu = {mu}, v_unit = {v} cm/s ({unit})"
             ));
         }
         let note = format!(
             "Temperature derived: T = (gamma - 1) mu m_H e / k_B, gamma = {gamma}, mu = {mu}, \
-             e = {e_text} in (LengthUnits/TimeUnits)^2 = ({v:e} cm/s)^2"
+             e = {e_text} in ({v:e} cm/s)^2, {unit}"
         );
         Ok(Recipe {
             energy,
@@ -171,7 +181,30 @@ mod tests {
         assert_eq!(r.energy, Energy::Internal(1));
         assert!(Recipe::new(&params(""), &names(&["Density"]), None).is_err());
         let comoving = params("ComovingCoordinates = 1\n");
-        assert!(Recipe::new(&comoving, &all, None).is_err());
+        let err = Recipe::new(&comoving, &all, None).unwrap_err();
+        assert!(err.contains("CosmologyCurrentRedshift"), "{err}");
+    }
+
+    /// A comoving run's temperature uses the cosmology's velocity unit (Enzo's
+    /// `VelocityUnits`), and the note says so.
+    #[test]
+    fn comoving_temperature_uses_the_cosmology() {
+        let p = params(
+            "Mu = 1.0\nComovingCoordinates = 1\nCosmologyHubbleConstantNow = 0.7\n\
+             CosmologyOmegaMatterNow = 0.3\nCosmologyComovingBoxSize = 0.3\n\
+             CosmologyInitialRedshift = 99\nCosmologyCurrentRedshift = 15\n",
+        );
+        let r = Recipe::new(&p, &names(&["GasEnergy"]), None).unwrap();
+        let v = 1.22475e7 * 0.3 * 0.3f64.sqrt() * 100.0f64.sqrt();
+        let e = 2.0e-3;
+        let want = (2.0 / 3.0) * M_H * e * v * v / K_B;
+        let got = r.apply(&[FieldArray::F64(vec![e])]);
+        assert!(
+            (got.get(0) - want).abs() <= 1e-9 * want,
+            "{} {want}",
+            got.get(0)
+        );
+        assert!(r.note.contains("cosmology"), "{}", r.note);
     }
 
     #[test]
