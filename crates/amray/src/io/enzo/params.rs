@@ -182,10 +182,16 @@ impl Parameters {
         let comoving = flag("ComovingCoordinates")?;
         let mut c = [f64::NAN; 5];
         let mut complete = true;
-        for (v, key) in c.iter_mut().zip(COSMOLOGY_KEYS) {
-            match opt_float(key)? {
-                Some(x) => *v = x,
-                None => complete = false,
+        for (i, (v, key)) in c.iter_mut().zip(COSMOLOGY_KEYS).enumerate() {
+            let Some(value) = get(key) else {
+                complete = false;
+                continue;
+            };
+            *v = value.float(key)?;
+            // h, Omega_m and the box are positive; redshifts are above -1.
+            let least = if i < 3 { 0.0 } else { -1.0 };
+            if !(v.is_finite() && *v > least) {
+                return Err(value.fail(format!("{key} is {v}: it must be above {least}")));
             }
         }
         let cosmology = complete.then_some(Cosmology {
@@ -327,5 +333,10 @@ mod tests {
         let partial = COSMOLOGY.replace("CosmologyCurrentRedshift = 15\n", "");
         let p = Parameters::parse(&format!("{TEXT}{partial}")).unwrap();
         assert!(p.comoving && !p.units_given && p.cosmology.is_none());
+        let bad = COSMOLOGY.replace("BoxSize = 0.3", "BoxSize = -0.3");
+        let e = Parameters::parse(&format!("{TEXT}{bad}")).unwrap_err();
+        assert!(e.what.contains("CosmologyComovingBoxSize"), "{}", e.what);
+        let bad = COSMOLOGY.replace("CurrentRedshift = 15", "CurrentRedshift = -1");
+        assert!(Parameters::parse(&format!("{TEXT}{bad}")).is_err());
     }
 }
