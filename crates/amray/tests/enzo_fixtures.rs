@@ -275,8 +275,13 @@ fn a_comoving_output_derives_temperature_in_cosmology_units() {
         "ComovingCoordinates                   = 1",
     );
     std::fs::write(&param, &comoving).unwrap();
-    let without = enzo::read(&param).unwrap();
-    assert!(without.read_field(0, 0, "Temperature").is_err());
+    let without = amray_io::open_dataset(&param).unwrap();
+    assert!(without.hierarchy.read_field(0, 0, "Temperature").is_err());
+    let why = without.notes.join("\n");
+    assert!(
+        why.contains("no Temperature") && why.contains("CosmologyCurrentRedshift"),
+        "{why}"
+    );
 
     let cosmology = "CosmologyHubbleConstantNow = 0.7\nCosmologyOmegaMatterNow = 0.3\n\
         CosmologyComovingBoxSize = 0.3\nCosmologyInitialRedshift = 99\n\
@@ -285,6 +290,11 @@ fn a_comoving_output_derives_temperature_in_cosmology_units() {
     let base = enzo::read(&fixture("no_temperature/DD0000/DD0000")).unwrap();
     let cosmic = enzo::read_with(&param, &Default::default()).unwrap();
     assert!(cosmic.derived_fields()[0].how.contains("cosmology"));
+    assert!(
+        cosmic.notes[0].contains("redshift 15"),
+        "{:?}",
+        cosmic.notes
+    );
     let file_velocity = 3.0857e21 / 31556952000000.0;
     let cosmic_velocity = 1.22475e7 * 0.3 * 0.3f64.sqrt() * 100.0f64.sqrt();
     let scale = (cosmic_velocity / file_velocity).powi(2);

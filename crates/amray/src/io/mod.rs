@@ -32,14 +32,15 @@ impl Format {
 }
 
 /// A dataset as opened: its hierarchy, the format it was found in, and notes for the
-/// user (fields the reader derived, and how).
+/// user (fields the reader derived, and how; what else it found, such as a run's
+/// cosmology).
 #[derive(Clone, Debug)]
 pub struct Dataset {
     /// The hierarchy, with lazily read fields.
     pub hierarchy: Hierarchy,
     /// The format detected.
     pub format: Format,
-    /// One line each: what the reader computed rather than read.
+    /// One line each: what the reader computed rather than read, and what else it found.
     pub notes: Vec<String>,
 }
 
@@ -76,7 +77,8 @@ pub fn open_dataset(path: &Path) -> Result<Dataset> {
         Format::Plotfile => (plotfile::read(path)?, Vec::new()),
         Format::Enzo => {
             let out = enzo::read_with(path, &enzo::EnzoOptions::default())?;
-            let notes = out.derived.iter().map(|d| d.how.clone()).collect();
+            let mut notes: Vec<String> = out.derived.iter().map(|d| d.how.clone()).collect();
+            notes.extend(out.notes);
             (out.hierarchy, notes)
         }
     };

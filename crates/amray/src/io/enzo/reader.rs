@@ -40,6 +40,9 @@ pub struct EnzoOutput {
     pub hierarchy: Hierarchy,
     /// Fields listed in the hierarchy that are derived rather than stored.
     pub derived: Vec<DerivedField>,
+    /// What else the user should know, a line each: a comoving run's redshift and
+    /// cosmology, and why no Temperature could be derived.
+    pub notes: Vec<String>,
 }
 
 impl EnzoOutput {
@@ -111,16 +114,27 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
     }
     let mut fields: Vec<FieldKind> = names.iter().cloned().map(FieldKind::Stored).collect();
     let mut derived = Vec::new();
+    let mut notes = Vec::new();
+    if let (true, Some(c)) = (p.comoving, p.cosmology) {
+        notes.push(format!(
+            "comoving run at redshift {} (h = {}, Omega_m = {}, box {} Mpc/h); code units \
+             from the cosmology",
+            c.current_redshift, c.hubble, c.omega_matter, c.box_size
+        ));
+    }
     if !names.iter().any(|n| n == "Temperature") {
-        // Without the inputs there is simply no Temperature; asking for it then lists
-        // the fields there are.
-        if let Ok(recipe) = Recipe::new(&p, &names, options.mu) {
-            derived.push(DerivedField {
-                name: "Temperature".into(),
-                how: recipe.note.clone(),
-            });
-            names.push("Temperature".into());
-            fields.push(FieldKind::Temperature(recipe));
+        // Without the inputs there is no Temperature: a note says why, and asking for it
+        // lists the fields there are.
+        match Recipe::new(&p, &names, options.mu) {
+            Ok(recipe) => {
+                derived.push(DerivedField {
+                    name: "Temperature".into(),
+                    how: recipe.note.clone(),
+                });
+                names.push("Temperature".into());
+                fields.push(FieldKind::Temperature(recipe));
+            }
+            Err(why) => notes.push(format!("no Temperature: {why}")),
         }
     }
     let desc = HierarchyDesc {
@@ -145,6 +159,7 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
     Ok(EnzoOutput {
         hierarchy: Hierarchy::new(desc, Arc::new(source))?,
         derived,
+        notes,
     })
 }
 

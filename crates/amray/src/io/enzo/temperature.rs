@@ -100,7 +100,7 @@ impl Recipe {
         }
         let note = format!(
             "Temperature derived: T = (gamma - 1) mu m_H e / k_B, gamma = {gamma}, mu = {mu}, \
-             e = {e_text} in ({v:e} cm/s)^2, {unit}"
+             e = {e_text} in ({v:.5e} cm/s)^2, {unit}"
         );
         Ok(Recipe {
             energy,
