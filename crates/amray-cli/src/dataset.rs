@@ -47,6 +47,8 @@ pub struct Found {
     pub format: String,
     /// One line each.
     pub notes: Vec<String>,
+    /// A cosmological output's redshift, where the format gives it.
+    pub redshift: Option<f64>,
 }
 
 impl Found {
@@ -77,6 +79,7 @@ pub fn open_source_described(data: &DataSource) -> Result<(Hierarchy, Found)> {
             let found = Found {
                 format: ds.format.name().to_string(),
                 notes: ds.notes,
+                redshift: ds.redshift,
             };
             Ok((ds.hierarchy, found))
         }
@@ -84,6 +87,7 @@ pub fn open_source_described(data: &DataSource) -> Result<(Hierarchy, Found)> {
             let found = Found {
                 format: "synthetic".into(),
                 notes: Vec::new(),
+                redshift: None,
             };
             Ok((open_source(data)?, found))
         }

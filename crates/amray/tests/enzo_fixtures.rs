@@ -295,6 +295,9 @@ fn a_comoving_output_derives_temperature_in_cosmology_units() {
         "{:?}",
         cosmic.notes
     );
+    assert_eq!(cosmic.redshift, Some(15.0));
+    assert_eq!(amray_io::open_dataset(&param).unwrap().redshift, Some(15.0));
+    assert_eq!(without.redshift, None);
     let file_velocity = 3.0857e21 / 31556952000000.0;
     let cosmic_velocity = 1.22475e7 * 0.3 * 0.3f64.sqrt() * 100.0f64.sqrt();
     let scale = (cosmic_velocity / file_velocity).powi(2);

@@ -58,6 +58,8 @@ pub struct MovieArgs {
 struct Output {
     source: DataSource,
     time: f64,
+    /// A cosmological output's redshift: the label shows it in place of the time.
+    redshift: Option<f64>,
     renderer: AnyRenderer,
 }
 
@@ -71,8 +73,11 @@ fn prepare(
     let mut opened = Vec::new();
     for source in sources {
         let (h, found) = dataset::open_source_described(&source)?;
+        let z = found
+            .redshift
+            .map_or(String::new(), |z| format!(", z = {z}"));
         println!(
-            "{}: {}, t = {}, {} levels, {} patches",
+            "{}: {}, t = {}{z}, {} levels, {} patches",
             h.origin(),
             found.format,
             h.time(),
@@ -82,10 +87,10 @@ fn prepare(
         for n in &found.notes {
             println!("note: {n}");
         }
-        opened.push((source, h));
+        opened.push((source, h, found.redshift));
     }
     opened.sort_by(|a, b| a.1.time().total_cmp(&b.1.time()));
-    let Some((first_source, first)) = opened.first() else {
+    let Some((first_source, first, _)) = opened.first() else {
         bail!("the series has no outputs");
     };
     let mut scene = render::build_scene(args, base, first_source.clone(), first)?;
@@ -96,7 +101,7 @@ fn prepare(
     };
     let mut outputs = Vec::new();
     let mut global = [f64::INFINITY, f64::NEG_INFINITY];
-    for (source, h) in opened {
+    for (source, h, redshift) in opened {
         h.field_index(&scene.field)
             .with_context(|| format!("in {}", h.origin()))?;
         let renderer = AnyRenderer::new(args.backend, args.gpu, &h, &scene.field)?;
@@ -113,6 +118,7 @@ fn prepare(
         outputs.push(Some(Output {
             source,
             time: h.time(),
+            redshift,
             renderer,
         }));
     }
@@ -189,7 +195,8 @@ fn render_frame(
     let image = render_image(out, scene, camera)?;
     if label {
         let mut rgb = to_rgb8(&image, tone);
-        draw_time(&mut rgb, image.width(), image.height(), out.time)?;
+        let text = label_text(out.time, out.redshift);
+        draw_label(&mut rgb, image.width(), image.height(), text)?;
         write_rgb_png(path, &rgb, image.width(), image.height())?;
     } else {
         write_image(path, &image, tone).with_context(|| format!("writing {}", path.display()))?;
@@ -197,13 +204,18 @@ fn render_frame(
     Ok(())
 }
 
-/// Draw "t = ..." in the top-left corner of an RGB8 image.
-fn draw_time(rgb: &mut [u8], width: u32, height: u32, time: f64) -> Result<()> {
-    let text = if time == 0.0 || (1e-3..1e5).contains(&time.abs()) {
-        format!("t = {time:.4}")
-    } else {
-        format!("t = {time:.3e}")
-    };
+/// The label of an output: "z = ..." for a cosmological one (as yt's timestamp with
+/// redshift), else "t = ..." in code time.
+fn label_text(time: f64, redshift: Option<f64>) -> String {
+    match redshift {
+        Some(z) => format!("z = {z:.3}"),
+        None if time == 0.0 || (1e-3..1e5).contains(&time.abs()) => format!("t = {time:.4}"),
+        None => format!("t = {time:.3e}"),
+    }
+}
+
+/// Draw `text` in the top-left corner of an RGB8 image.
+fn draw_label(rgb: &mut [u8], width: u32, height: u32, text: String) -> Result<()> {
     let size = (height / 12).clamp(8, 32);
     let root = BitMapBackend::with_buffer(rgb, (width, height)).into_drawing_area();
     let font = ("sans-serif", size).into_font().color(&WHITE);
@@ -278,8 +290,9 @@ pub fn render_series(args: &RenderArgs, paths: &[PathBuf]) -> Result<()> {
         render_frame(out, &scene, &scene.camera, &tone, args.label_time, &path)?;
         bar.inc(1);
         bar.suspend(|| {
+            let z = out.redshift.map_or(String::new(), |z| format!(", z = {z}"));
             println!(
-                "{}: t = {} ({}), {} of {}, {}",
+                "{}: t = {}{z} ({}), {} of {}, {}",
                 path.display(),
                 out.time,
                 out.source
@@ -537,6 +550,13 @@ pub fn run(args: &MovieArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn labels_show_the_redshift_of_a_cosmological_output() {
+        assert_eq!(label_text(2.5, Some(15.0)), "z = 15.000");
+        assert_eq!(label_text(2.5, None), "t = 2.5000");
+        assert_eq!(label_text(3.2e13, None), "t = 3.200e13");
+    }
 
     #[test]
     fn a_quarter_orbit_about_z_turns_x_into_y() {

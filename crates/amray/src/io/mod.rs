@@ -42,6 +42,8 @@ pub struct Dataset {
     pub format: Format,
     /// One line each: what the reader computed rather than read, and what else it found.
     pub notes: Vec<String>,
+    /// The redshift of a cosmological run's output, where the format says.
+    pub redshift: Option<f64>,
 }
 
 /// Which format the dataset at `path` is in, judged from what the path holds.
@@ -73,18 +75,19 @@ pub fn open(path: &Path) -> Result<Hierarchy> {
 /// Open the dataset at `path` in whatever format it is, and say which and what was derived.
 pub fn open_dataset(path: &Path) -> Result<Dataset> {
     let format = detect(path)?;
-    let (hierarchy, notes) = match format {
-        Format::Plotfile => (plotfile::read(path)?, Vec::new()),
+    let (hierarchy, notes, redshift) = match format {
+        Format::Plotfile => (plotfile::read(path)?, Vec::new(), None),
         Format::Enzo => {
             let out = enzo::read_with(path, &enzo::EnzoOptions::default())?;
             let mut notes: Vec<String> = out.derived.iter().map(|d| d.how.clone()).collect();
             notes.extend(out.notes);
-            (out.hierarchy, notes)
+            (out.hierarchy, notes, out.redshift)
         }
     };
     Ok(Dataset {
         hierarchy,
         format,
         notes,
+        redshift,
     })
 }

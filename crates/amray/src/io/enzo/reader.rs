@@ -43,6 +43,8 @@ pub struct EnzoOutput {
     /// What else the user should know, a line each: a comoving run's redshift and
     /// cosmology, and why no Temperature could be derived.
     pub notes: Vec<String>,
+    /// A comoving run's redshift (`CosmologyCurrentRedshift`).
+    pub redshift: Option<f64>,
 }
 
 impl EnzoOutput {
@@ -160,6 +162,10 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
         hierarchy: Hierarchy::new(desc, Arc::new(source))?,
         derived,
         notes,
+        redshift: p
+            .cosmology
+            .filter(|_| p.comoving)
+            .map(|c| c.current_redshift),
     })
 }
 
