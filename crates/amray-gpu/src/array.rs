@@ -33,6 +33,24 @@ impl Element {
             Element::F32x4 => wgpu::TextureFormat::Rgba32Float,
         }
     }
+
+    /// What a texture of these elements gives `textureLoad` (exact reads, no filter).
+    pub fn sample_type(self) -> wgpu::TextureSampleType {
+        match self {
+            Element::U32 | Element::U32x4 => wgpu::TextureSampleType::Uint,
+            Element::F32x4 => wgpu::TextureSampleType::Float { filterable: false },
+        }
+    }
+
+    /// The WGSL type of an element, of a texture of them, and the shader's function that
+    /// reads element `i` of such a texture.
+    pub fn wgsl(self) -> [&'static str; 3] {
+        match self {
+            Element::U32 => ["u32", "texture_2d_array<u32>", "tex_word"],
+            Element::U32x4 => ["vec4<u32>", "texture_2d_array<u32>", "tex_word4"],
+            Element::F32x4 => ["vec4<f32>", "texture_2d_array<f32>", "tex_entry"],
+        }
+    }
 }
 
 /// An array of elements on the GPU.

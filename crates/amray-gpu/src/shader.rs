@@ -7,31 +7,33 @@
 //! optics and reconstruction (on lavapipe each cut the kernel time by a third or more;
 //! `bench/gpu-lavapipe.md`).
 
+use crate::array::Element;
 use crate::context::checked;
 use crate::layout::BRICK_BINDINGS;
 use crate::storage::{Storage, TextureShape};
 use crate::{BrickFormat, Result};
-
-/// The read-only arrays in the shader: name, element type, and the texture read.
-const ARRAYS: [(&str, &str, &str); 11] = [
-    ("words", "vec4<u32>", "tex_word4"),
-    ("tf", "u32", "tex_word"),
-    ("data0", "u32", "tex_word"),
-    ("data1", "u32", "tex_word"),
-    ("data2", "u32", "tex_word"),
-    ("data3", "u32", "tex_word"),
-    ("temp0", "u32", "tex_word"),
-    ("temp1", "u32", "tex_word"),
-    ("temp2", "u32", "tex_word"),
-    ("temp3", "u32", "tex_word"),
-    ("tf_table", "vec4<f32>", "tex_entry"),
-];
 
 /// The first brick binding (`data0`); the second field's follow the primary's.
 pub(crate) const FIRST_BRICK_BINDING: u32 = 7;
 
 /// The binding of the optics table.
 pub(crate) const TABLE_BINDING: u32 = FIRST_BRICK_BINDING + 2 * BRICK_BINDINGS;
+
+/// The read-only arrays in the shader ([`crate::array::GpuArray`]s): binding, name,
+/// element.
+const ARRAYS: [(u32, &str, Element); 11] = [
+    (3, "words", Element::U32x4),
+    (4, "tf", Element::U32),
+    (FIRST_BRICK_BINDING, "data0", Element::U32),
+    (FIRST_BRICK_BINDING + 1, "data1", Element::U32),
+    (FIRST_BRICK_BINDING + 2, "data2", Element::U32),
+    (FIRST_BRICK_BINDING + 3, "data3", Element::U32),
+    (FIRST_BRICK_BINDING + 4, "temp0", Element::U32),
+    (FIRST_BRICK_BINDING + 5, "temp1", Element::U32),
+    (FIRST_BRICK_BINDING + 6, "temp2", Element::U32),
+    (FIRST_BRICK_BINDING + 7, "temp3", Element::U32),
+    (TABLE_BINDING, "tf_table", Element::F32x4),
+];
 
 /// Storage buffers and textures the shader binds: planes, pixels and stats are buffers;
 /// the read-only arrays (words, tf, the eight brick bindings, the table) are what
@@ -125,26 +127,22 @@ impl Specialisation {
                 &format!("const TEX_LAYER_SHIFT: u32 = {}u;", self.shape.layer_shift),
             );
         if self.storage == Storage::Texture {
-            for (name, element, read) in ARRAYS {
-                source = as_texture(&source, name, element, read);
+            for (_, name, element) in ARRAYS {
+                source = as_texture(&source, name, element);
             }
         }
         source
     }
 }
 
-/// `source` with the storage buffer `name` of `element`s declared as a linear texture
-/// of their scalar type, and every `return name[i];` read through `read(name, i)`.
-fn as_texture(source: &str, name: &str, element: &str, read: &str) -> String {
-    let scalar = if element.contains("f32") {
-        "f32"
-    } else {
-        "u32"
-    };
+/// `source` with the storage buffer `name` of `element`s declared as a linear texture of
+/// them, and every `return name[i];` read through the shader's texture read.
+fn as_texture(source: &str, name: &str, element: Element) -> String {
+    let [wgsl, texture, read] = element.wgsl();
     source
         .replace(
-            &format!("var<storage, read> {name}: array<{element}>;"),
-            &format!("var {name}: texture_2d_array<{scalar}>;"),
+            &format!("var<storage, read> {name}: array<{wgsl}>;"),
+            &format!("var {name}: {texture};"),
         )
         .replace(
             &format!("return {name}[i];"),
@@ -211,8 +209,8 @@ pub(crate) struct Pipelines {
 
 impl Pipelines {
     /// Compile `spec`'s source and lay out its bindings: two uniforms (frame reals,
-    /// `Params`), planes, words and tf (read), pixels and stats (written), then the
-    /// brick bindings of both fields (read), then the optics table.
+    /// `Params`), planes (read), pixels and stats (written), and the read-only arrays
+    /// ([`ARRAYS`]: words, tf, the brick bindings of both fields, the optics table).
     pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Result<Pipelines> {
         let module = checked(device, "shader compilation", || {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -220,26 +218,17 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(spec.source().into()),
             })
         })?;
-        let array = |binding| match spec.storage {
-            Storage::Buffer => storage_entry(binding, true),
-            Storage::Texture => texture_entry(binding, wgpu::TextureSampleType::Uint),
-        };
-        let mut entries = vec![uniform_entry(0), uniform_entry(1)];
-        entries.extend([
+        let mut entries = vec![
+            uniform_entry(0),
+            uniform_entry(1),
             storage_entry(2, true),
-            array(3),
-            array(4),
             storage_entry(5, false),
             storage_entry(6, false),
-        ]);
-        entries.extend((0..2 * BRICK_BINDINGS).map(|i| array(FIRST_BRICK_BINDING + i)));
-        entries.push(match spec.storage {
-            Storage::Buffer => storage_entry(TABLE_BINDING, true),
-            Storage::Texture => texture_entry(
-                TABLE_BINDING,
-                wgpu::TextureSampleType::Float { filterable: false },
-            ),
-        });
+        ];
+        entries.extend(ARRAYS.map(|(binding, _, element)| match spec.storage {
+            Storage::Buffer => storage_entry(binding, true),
+            Storage::Texture => texture_entry(binding, element.sample_type()),
+        }));
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("amray raycast"),
             entries: &entries,
@@ -329,20 +318,21 @@ mod tests {
                 "const TEX_LAYER_SHIFT: u32 = 18u;".into(),
             ];
             let textures = storage == Storage::Texture;
-            for (name, ..) in ARRAYS {
-                let (declared, read) = if textures {
-                    (
-                        format!("var {name}: texture_2d_array<"),
-                        format!("({name}, i);"),
-                    )
+            for (binding, name, element) in ARRAYS {
+                let [wgsl, texture, read] = element.wgsl();
+                // Declared once, at the binding the host binds it to, as the storage says.
+                let ty = if textures {
+                    format!("var {name}: {texture};")
                 } else {
-                    (
-                        format!("var<storage, read> {name}: array<"),
-                        format!("{name}[i];"),
-                    )
+                    format!("var<storage, read> {name}: array<{wgsl}>;")
                 };
-                lines.push(declared);
-                assert!(source.contains(&read), "{name} read");
+                lines.push(format!("@group(0) @binding({binding}) {ty}"));
+                let read = if textures {
+                    format!("return {read}({name}, i);")
+                } else {
+                    format!("return {name}[i];")
+                };
+                assert!(source.contains(&read), "{read}");
                 let old_read = format!("return {name}[i];");
                 assert_eq!(source.contains(&old_read), !textures, "{old_read}");
             }
