@@ -1,6 +1,6 @@
 //! Flattening for the shader: the kD-tree as words and planes, block records, where each
-//! brick lives in the brick bindings, and the per-transfer-function words (table
-//! entries, pruned subtrees, invisible macrocells).
+//! brick lives in the brick bindings, and per transfer function the optics table's
+//! entries and the words that flag pruned subtrees and invisible macrocells.
 //!
 //! Bricks are arrays of 32-bit words, in the renderer's [`BrickFormat`] (f32 samples, or
 //! a per-brick f16 quantisation two samples per word), held by up to four bindings per
@@ -15,9 +15,9 @@
 //! sorted by depth and height, rows along x, slabs along z, filled 3–45% of the atlas's
 //! volume over atlas edges of 64 to 2048, so an atlas would take 2 to 30 times the
 //! bricks' memory without a better packer.)
-//! The optics tables (colormap, the physical model's colour table) are a texture too, or
-//! words of the transfer-function buffer; either way the shader interpolates between
-//! exact entries as `Table::lookup` and `ColourTable::lookup` do. Nothing samples
+//! The optics tables (colormap, the physical model's colour table) are an array of their
+//! own in the same storage; the shader interpolates between exact entries as
+//! `Table::lookup` and `ColourTable::lookup` do. Nothing samples
 //! through a filter, so no format here needs `FLOAT32_FILTERABLE`, and no adapter needs
 //! a fallback for it.
 

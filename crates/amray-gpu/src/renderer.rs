@@ -376,7 +376,6 @@ impl GpuRenderer {
             });
         }
         let key = bricks as *const Bricks as usize;
-        let scopes = ErrorScopes::push(&self.ctx.device, "brick upload");
         let slot = match self.sets.iter().position(|s| s.key == key) {
             Some(i) => i,
             None => {
@@ -406,6 +405,9 @@ impl GpuRenderer {
         if missing.is_empty() {
             return Ok(slot);
         }
+        // The arrays were allocated under their own scopes; these are for the writes (a
+        // frame whose bricks are all resident pushes none).
+        let scopes = ErrorScopes::push(&self.ctx.device, "brick upload");
         let start = Instant::now();
         // Runs of consecutive bricks in one binding go up in one write.
         let mut i = 0;
