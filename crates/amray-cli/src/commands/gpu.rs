@@ -56,6 +56,16 @@ pub enum GpuStorage {
     Buffer,
 }
 
+impl GpuStorage {
+    /// The renderer's storage.
+    pub fn storage(self) -> Storage {
+        match self {
+            GpuStorage::Texture => Storage::Texture,
+            GpuStorage::Buffer => Storage::Buffer,
+        }
+    }
+}
+
 /// The GPU renderer's options on the command line.
 #[derive(clap::Args, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct GpuArgs {
@@ -74,10 +84,7 @@ impl GpuArgs {
     pub fn options(self) -> GpuOptions {
         GpuOptions {
             bricks: self.gpu_bricks.format(),
-            storage: match self.gpu_storage {
-                GpuStorage::Texture => Storage::Texture,
-                GpuStorage::Buffer => Storage::Buffer,
-            },
+            storage: self.gpu_storage.storage(),
             ..GpuOptions::default()
         }
     }
@@ -347,7 +354,7 @@ pub fn bench(
         let report = BenchReport {
             backend: "gpu",
             bricks: bricks.format().name(),
-            storage: gpu_args.options().storage.name(),
+            storage: gpu_args.gpu_storage.storage().name(),
             adapter: a.name,
             adapter_backend: a.backend,
             driver: format!("{} ({})", a.driver, a.driver_info),

@@ -73,14 +73,12 @@ fn prepare(
     let mut opened = Vec::new();
     for source in sources {
         let (h, found) = dataset::open_source_described(&source)?;
-        let z = found
-            .redshift
-            .map_or(String::new(), |z| format!(", z = {z}"));
         println!(
-            "{}: {}, t = {}{z}, {} levels, {} patches",
+            "{}: {}, t = {}{}, {} levels, {} patches",
             h.origin(),
             found.format,
             h.time(),
+            redshift_suffix(found.redshift),
             h.levels().len(),
             h.num_patches()
         );
@@ -196,7 +194,7 @@ fn render_frame(
     if label {
         let mut rgb = to_rgb8(&image, tone);
         let text = label_text(out.time, out.redshift);
-        draw_label(&mut rgb, image.width(), image.height(), text)?;
+        draw_label(&mut rgb, image.width(), image.height(), &text)?;
         write_rgb_png(path, &rgb, image.width(), image.height())?;
     } else {
         write_image(path, &image, tone).with_context(|| format!("writing {}", path.display()))?;
@@ -214,8 +212,13 @@ fn label_text(time: f64, redshift: Option<f64>) -> String {
     }
 }
 
+/// ", z = ..." after an output's time in the listings, where it has a redshift.
+fn redshift_suffix(redshift: Option<f64>) -> String {
+    redshift.map_or(String::new(), |z| format!(", z = {z}"))
+}
+
 /// Draw `text` in the top-left corner of an RGB8 image.
-fn draw_label(rgb: &mut [u8], width: u32, height: u32, text: String) -> Result<()> {
+fn draw_label(rgb: &mut [u8], width: u32, height: u32, text: &str) -> Result<()> {
     let size = (height / 12).clamp(8, 32);
     let root = BitMapBackend::with_buffer(rgb, (width, height)).into_drawing_area();
     let font = ("sans-serif", size).into_font().color(&WHITE);
@@ -290,11 +293,11 @@ pub fn render_series(args: &RenderArgs, paths: &[PathBuf]) -> Result<()> {
         render_frame(out, &scene, &scene.camera, &tone, args.label_time, &path)?;
         bar.inc(1);
         bar.suspend(|| {
-            let z = out.redshift.map_or(String::new(), |z| format!(", z = {z}"));
             println!(
-                "{}: t = {}{z} ({}), {} of {}, {}",
+                "{}: t = {}{} ({}), {} of {}, {}",
                 path.display(),
                 out.time,
+                redshift_suffix(out.redshift),
                 out.source
                     .path
                     .as_deref()
