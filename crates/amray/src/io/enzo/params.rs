@@ -110,7 +110,8 @@ pub(super) struct Parameters {
     pub dual_energy: bool,
     /// `ComovingCoordinates`: units follow from the cosmology, not from the file.
     pub comoving: bool,
-    /// The cosmology, when the file gives every one of [`COSMOLOGY_KEYS`].
+    /// The cosmology of a comoving run whose file gives every one of [`COSMOLOGY_KEYS`]
+    /// (`None` for other runs: their units do not follow from it).
     pub cosmology: Option<Cosmology>,
     /// `OutputTemperature`: a `Temperature` dataset was written beside the baryon fields.
     pub output_temperature: bool,
@@ -194,7 +195,7 @@ impl Parameters {
                 return Err(value.fail(format!("{key} is {v}: it must be above {least}")));
             }
         }
-        let cosmology = complete.then_some(Cosmology {
+        let cosmology = (comoving && complete).then_some(Cosmology {
             hubble: c[0],
             omega_matter: c[1],
             box_size: c[2],
@@ -203,9 +204,9 @@ impl Parameters {
         });
         // Enzo ignores `LengthUnits` and `TimeUnits` in a comoving run.
         let (units, units_given) = match (comoving, cosmology) {
-            (true, Some(c)) => (Units::cosmological(&c), true),
+            (_, Some(c)) => (Units::cosmological(&c), true),
             (true, None) => (Units::new(1.0, 1.0, 1.0), false),
-            (false, _) => (
+            (false, None) => (
                 Units::new(
                     length.unwrap_or(1.0),
                     time_units.unwrap_or(1.0),

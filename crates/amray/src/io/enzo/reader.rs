@@ -117,7 +117,7 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
     let mut fields: Vec<FieldKind> = names.iter().cloned().map(FieldKind::Stored).collect();
     let mut derived = Vec::new();
     let mut notes = Vec::new();
-    if let (true, Some(c)) = (p.comoving, p.cosmology) {
+    if let Some(c) = p.cosmology {
         notes.push(format!(
             "comoving run at redshift {} (h = {}, Omega_m = {}, box {} Mpc/h); code units \
              from the cosmology",
@@ -162,10 +162,7 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
         hierarchy: Hierarchy::new(desc, Arc::new(source))?,
         derived,
         notes,
-        redshift: p
-            .cosmology
-            .filter(|_| p.comoving)
-            .map(|c| c.current_redshift),
+        redshift: p.cosmology.map(|c| c.current_redshift),
     })
 }
 

@@ -83,13 +83,13 @@ impl Recipe {
         let gamma = p.gamma.unwrap_or(5.0 / 3.0);
         let mu = mu.or(p.mu).unwrap_or(DEFAULT_MU);
         let v = p.units.velocity;
-        let unit = match (p.comoving, p.cosmology) {
-            (true, Some(c)) => format!(
+        let unit = match p.cosmology {
+            Some(c) => format!(
                 "the velocity unit of the cosmology (h = {}, Omega_m = {}, box {} Mpc/h, \
                  z_initial = {})",
                 c.hubble, c.omega_matter, c.box_size, c.initial_redshift
             ),
-            _ => "LengthUnits/TimeUnits".to_string(),
+            None => "LengthUnits/TimeUnits".to_string(),
         };
         let factor = (gamma - 1.0) * mu * M_H * v * v / K_B;
         if !(factor.is_finite() && factor > 0.0) {
