@@ -1,8 +1,8 @@
 //! The GPU renderer's tuning knobs on one preset and size, for a first look at a new GPU:
 //! workgroup shape, f64 or f32 ray set-up, f32 or f16 bricks, and the read-only arrays
-//! (bricks, kD-tree, optics table) in textures or in storage buffers. Prints one line per combination (kernel time from
-//! GPU timestamps, best and mean, and the end-to-end frame rate) and checks each image
-//! against the first combination's.
+//! (bricks, kD-tree, optics table) in textures or in storage buffers. Prints one line per
+//! combination (kernel time from GPU timestamps, best and mean, and the end-to-end frame
+//! rate) and checks each image against the first combination's.
 //!
 //! `cargo run --release -p amray-gpu --example gpu_sweep -- data3 760 700 10`
 

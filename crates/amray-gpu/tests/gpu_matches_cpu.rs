@@ -490,10 +490,10 @@ fn frames_report_their_kernel_time() {
     );
 }
 
-/// A 37 × 29 overview of data1's density through `tf` with `options`: radiance,
-/// transmittance and samples, to compare renderers bit for bit (`None`: no adapter).
+/// A frame's radiance, transmittance and samples, to compare renderers bit for bit.
 type Frame = (Vec<[f32; 3]>, Vec<[f32; 3]>, u64);
 
+/// A 37 × 29 overview of `h`'s density through `tf` with `options` (`None`: no adapter).
 fn frame_with(h: &Hierarchy, tf: &TransferFunction, options: GpuOptions) -> Option<Frame> {
     let ctx = context()?;
     let cam = Camera::overview(h.geometry(), 40.0);
@@ -545,11 +545,11 @@ fn workgroup_shape_does_not_change_the_image() {
 }
 
 /// Bricks, kD-tree and optics table read from textures give the image read from
-/// buffers, bit for bit, with either brick format: a colormap (1024 entries, one texture row) and
-/// the physical model (the second field's bricks too) with a colour table of 6000
-/// entries (three rows, so that look-ups cross rows: 2048 entries reach 2300 K); also
-/// with texture layers of one and two rows, so that bricks span dozens of layers and the
-/// table two or three.
+/// buffers, bit for bit, with either brick format: a colormap (1024 entries, one texture
+/// row) and the physical model (the second field's bricks too) with a colour table of
+/// 6000 entries (three rows, so that look-ups cross rows: 2048 entries reach 2300 K);
+/// also with texture layers of one and two rows, so that bricks span dozens of layers
+/// and the table two or three.
 #[test]
 fn storage_does_not_change_the_image() {
     let h = hierarchy(Preset::Data1, Centering::Cell);

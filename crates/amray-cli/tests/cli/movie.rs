@@ -94,10 +94,13 @@ fn movie_with_other_settings_does_not_mix_its_frames_with_earlier_ones() {
     };
     amray_ok(&args("90", "32"));
     assert!(out.join("movie.toml").is_file());
-    let before: Vec<Vec<u8>> = frames(&out)
-        .iter()
-        .map(|p| std::fs::read(p).unwrap())
-        .collect();
+    let contents = || -> Vec<Vec<u8>> {
+        frames(&out)
+            .iter()
+            .map(|p| std::fs::read(p).unwrap())
+            .collect()
+    };
+    let before = contents();
     assert_eq!(before.len(), 3);
     for (changed, a) in [
         ("path.orbit.degrees", args("45", "32")),
@@ -108,11 +111,7 @@ fn movie_with_other_settings_does_not_mix_its_frames_with_earlier_ones() {
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(stderr.contains("holds frames of another movie"), "{stderr}");
         assert!(stderr.contains(changed), "{stderr}");
-        let after: Vec<Vec<u8>> = frames(&out)
-            .iter()
-            .map(|p| std::fs::read(p).unwrap())
-            .collect();
-        assert_eq!(after, before, "frames changed");
+        assert_eq!(contents(), before, "frames changed");
     }
     let stdout = amray_ok(&args("90", "32"));
     assert!(stdout.contains("0 rendered, 3 reused"), "{stdout}");
