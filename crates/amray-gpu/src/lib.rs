@@ -24,6 +24,7 @@
 //! CI), and skip with a note when there is none unless `AMRAY_REQUIRE_GPU=1`.
 
 mod array;
+mod backend;
 mod context;
 mod error;
 mod format;
@@ -33,6 +34,7 @@ mod shader;
 mod storage;
 mod timer;
 
+pub use backend::{Backend, BackendChoice, Renderer};
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;

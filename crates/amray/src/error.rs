@@ -207,6 +207,16 @@ pub enum Error {
         /// What is wrong.
         what: String,
     },
+    /// A value of a scene or of render settings is out of its range, not finite, or
+    /// inconsistent with another; `setting` names it as the user gave it (a flag, or a
+    /// scene file and key).
+    #[error("{setting}: {what}")]
+    InvalidSetting {
+        /// The flag, or the scene file and key, or the key alone.
+        setting: String,
+        /// The rule broken, with the value given.
+        what: String,
+    },
     /// A name given by the user (preset, option value) is not known.
     #[error("unknown {kind} {name:?}; choose one of: {}", choices.join(", "))]
     UnknownName {

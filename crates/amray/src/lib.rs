@@ -27,6 +27,7 @@ pub mod optics;
 pub mod partition;
 pub mod render;
 pub mod scene;
+pub mod series;
 pub mod synth;
 pub mod testing;
 

@@ -10,12 +10,11 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use amray::camera::Camera;
-use amray::image::{ToneMap, write_image};
+use amray::image::{Exposure, write_image};
 use amray::optics::TransferFunction;
 use amray::optics::physical::PhysicalTf;
-use amray::render::{CpuRenderer, RenderOptions};
-use amray::scene::{DataSource, ImageSize, Scene};
+use amray::render::CpuRenderer;
+use amray::scene::{DataSource, ImageSize, Provenance, Scene};
 use amray::synth::{Preset, SynthOptions};
 
 use crate::progress;
@@ -67,21 +66,14 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         t.elapsed().as_secs_f64()
     );
     let mut scene = Scene {
-        data: DataSource {
-            path: None,
-            synth: Some(preset.name().into()),
-            seed: Some(opts.seed),
-        },
-        field: "density".into(),
         image: ImageSize {
             width: args.width,
             height: args.height,
         },
-        camera: Camera::overview(h.geometry(), 40.0),
         transfer_function: demo_tf(),
-        render: RenderOptions::default(),
-        tone_map: ToneMap::default(),
+        ..Scene::for_dataset(&h, DataSource::synth(preset.name(), Some(opts.seed)))
     };
+    scene.check(&Provenance::defaults())?;
     let renderer = CpuRenderer::new(&h, &scene.field)?;
     println!(
         "kD-tree: {} blocks from {} patches in {:.1} ms; bricks filled in {:.2} s",
@@ -103,7 +95,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     bar.finish_and_clear();
     // The radiance scale follows from the physical units; expose so that the brightest
     // half percent of pixels saturate, and keep the exposure in the scene file.
-    scene.tone_map.exposure = ToneMap::auto_exposure(&image, 99.5);
+    scene.tone_map.exposure = Exposure::Auto.resolve(&image);
     println!(
         "rendered {}x{} (physical model: blackbody R,V,B + Rayleigh absorption, step {} dx) in {:.2} s: {:.1} M samples, {:.1} Msamples/s",
         scene.image.width,

@@ -1,28 +1,29 @@
-//! The GPU backend in the CLI: choosing cpu, gpu or auto for `render`, the GPU's options
-//! (`--gpu-bricks f32|f16`, `--gpu-storage texture|buffer`), the adapter report of
-//! `info --gpu`, and `bench --backend gpu` (GPU next to CPU in one process).
+//! The GPU backend in the CLI: `--backend cpu|gpu|auto` (chosen by `amray_gpu::Renderer`,
+//! reported here), the GPU's options (`--gpu-bricks f32|f16`, `--gpu-storage
+//! texture|buffer`), the adapter report of `info --gpu`, and `bench --backend gpu` (GPU
+//! next to CPU in one process).
 
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use serde::Serialize;
 
-use amray::camera::Camera;
-use amray::optics::Optics;
 use amray::render::{CpuRenderer, RenderOptions, RenderStats};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
-use amray_gpu::{BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage};
+use amray_gpu::{
+    Backend, BackendChoice, BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage,
+};
 
-/// Which renderer draws the image.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Default)]
-pub enum Backend {
-    /// The CPU ray caster (the reference).
-    #[default]
-    Cpu,
-    /// The wgpu compute ray caster; fails when no adapter exists.
-    Gpu,
-    /// The GPU when an adapter exists, else the CPU.
-    Auto,
+/// Parse `--backend`: cpu, gpu or auto (the library's names).
+pub fn parse_backend(s: &str) -> std::result::Result<Backend, String> {
+    s.parse().map_err(|e: amray::Error| e.to_string())
+}
+
+/// Print which backend a renderer took, unless it is the CPU the user asked for.
+pub fn report_choice(asked: Backend, choice: &BackendChoice) {
+    if asked != Backend::Cpu {
+        println!("{choice}");
+    }
 }
 
 /// How the GPU stores brick samples (`--gpu-bricks`).
@@ -98,86 +99,6 @@ fn gpu_renderer(h: &Hierarchy, field: &str, gpu: GpuArgs) -> Result<GpuRenderer>
         CpuRenderer::new(h, field)?,
         gpu.options(),
     )?)
-}
-
-/// A renderer of either kind.
-pub enum AnyRenderer {
-    /// CPU.
-    Cpu(Box<CpuRenderer>),
-    /// GPU (it keeps a CPU renderer's partition and bricks too).
-    Gpu(Box<GpuRenderer>),
-}
-
-impl AnyRenderer {
-    /// Build the renderer `backend` asks for (a GPU one with the options of `gpu_args`),
-    /// saying which one `auto` chose.
-    pub fn new(
-        backend: Backend,
-        gpu_args: GpuArgs,
-        h: &Hierarchy,
-        field: &str,
-    ) -> Result<AnyRenderer> {
-        let gpu = || -> Result<AnyRenderer> {
-            let r = gpu_renderer(h, field, gpu_args).context("starting the GPU renderer")?;
-            Ok(AnyRenderer::Gpu(Box::new(r)))
-        };
-        let r = match backend {
-            Backend::Cpu => AnyRenderer::Cpu(Box::new(CpuRenderer::new(h, field)?)),
-            Backend::Gpu => gpu()?,
-            Backend::Auto => match gpu() {
-                Ok(r) => r,
-                Err(e) => {
-                    println!("backend auto: no usable GPU ({e:#}); using the CPU");
-                    AnyRenderer::Cpu(Box::new(CpuRenderer::new(h, field)?))
-                }
-            },
-        };
-        if let AnyRenderer::Gpu(g) = &r {
-            let rep = &g.context().report;
-            println!(
-                "backend gpu: {} ({}, {}), {} bricks in {}s",
-                rep.name,
-                rep.backend,
-                rep.driver,
-                g.brick_format().name(),
-                g.storage().name()
-            );
-        } else if backend == Backend::Auto {
-            println!("backend auto: using the CPU");
-        }
-        Ok(r)
-    }
-
-    /// The CPU-side state (partition, bricks, build timings).
-    pub fn cpu(&self) -> &CpuRenderer {
-        match self {
-            AnyRenderer::Cpu(c) => c,
-            AnyRenderer::Gpu(g) => g.cpu(),
-        }
-    }
-
-    /// Render; the GPU reports progress only before and after its frame (one dispatch).
-    pub fn render_with_progress(
-        &mut self,
-        camera: &Camera,
-        width: u32,
-        height: u32,
-        optics: &Optics,
-        opts: &RenderOptions,
-        progress: &(dyn Fn(u64, u64) + Sync),
-    ) -> Result<(Image, RenderStats)> {
-        Ok(match self {
-            AnyRenderer::Cpu(c) => {
-                c.render_with_progress(camera, width, height, optics, opts, progress)?
-            }
-            AnyRenderer::Gpu(g) => {
-                progress(0, 1);
-                let frame = g.render(camera, width, height, optics, opts)?;
-                progress(1, 1);
-                frame
-            }
-        })
-    }
 }
 
 /// `amray info --gpu`: the adapter, backend, driver and limits.

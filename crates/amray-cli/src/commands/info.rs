@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
 
-use amray::Hierarchy;
+use amray::io::Dataset;
 
 use crate::dataset::{self, DatasetArgs, SynthArgs};
 
@@ -70,8 +70,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     if args.data.path.is_none() && args.data.synth.is_none() {
         anyhow::bail!("give a dataset path or --synth PRESET (or --gpu for the adapter)");
     }
-    let (h, found) = dataset::open_described(&args.data, &args.synth)?;
-    let info = collect(&h, found, start)?;
+    let ds = dataset::source(&args.data, &args.synth).open()?;
+    let info = collect(&ds, start)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
     } else {
@@ -80,7 +80,8 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     Ok(())
 }
 
-fn collect(h: &Hierarchy, found: dataset::Found, start: std::time::Instant) -> Result<Info> {
+fn collect(ds: &Dataset, start: std::time::Instant) -> Result<Info> {
+    let h = &ds.hierarchy;
     let levels = h
         .levels()
         .iter()
@@ -110,8 +111,8 @@ fn collect(h: &Hierarchy, found: dataset::Found, start: std::time::Instant) -> R
     let g = h.geometry();
     Ok(Info {
         origin: h.origin().to_string(),
-        format: found.format,
-        notes: found.notes,
+        format: ds.format.name().to_string(),
+        notes: ds.notes.clone(),
         domain: g.domain.size(),
         prob_lo: g.prob_lo,
         prob_hi: g.prob_hi,

@@ -20,16 +20,17 @@ use clap::Args;
 use plotters::prelude::*;
 
 use amray::Image;
-use amray::camera::{Camera, Lens};
-use amray::image::{ImageFormat, ToneMap, to_rgb8, write_image};
-use amray::optics::{TransferFunction, ValueSpace};
-use amray::scene::{DataSource, Scene};
+use amray::camera::{Camera, CameraPath};
+use amray::image::{Exposure, ImageFormat, ToneMap, to_rgb8, write_image};
+use amray::optics::TransferFunction;
+use amray::scene::{DataSource, Provenance, Scene};
+use amray::series::{Series, expand_outputs, series_tone_map};
+use amray_gpu::{Backend, GpuOptions, Renderer};
 
 use self::record::{MovieRecord, PathRecord};
-use super::gpu::AnyRenderer;
+use super::gpu::report_choice;
 use super::optics::{register_font, write_rgb_png};
 use super::render::{self, RenderArgs};
-use crate::dataset;
 use crate::progress;
 
 /// Arguments of `amray movie`: those of `render` (`-o` names the frame directory), the
@@ -54,13 +55,29 @@ pub struct MovieArgs {
     pub to: Option<PathBuf>,
 }
 
-/// One output of a series, ready to render.
-struct Output {
-    source: DataSource,
-    time: f64,
-    /// A cosmological output's redshift: the label shows it in place of the time.
-    redshift: Option<f64>,
-    renderer: AnyRenderer,
+/// A series ready to render: the scene (range fixed), the outputs in time order, and
+/// the renderer of the one output whose frames are being rendered.
+struct Prepared {
+    scene: Scene,
+    series: Series,
+    /// (output index, its renderer): at most one output's bricks are resident.
+    current: Option<(usize, Renderer)>,
+    backend: Backend,
+    gpu: GpuOptions,
+}
+
+impl Prepared {
+    /// The renderer of output `k`, replacing that of another output.
+    fn renderer(&mut self, k: usize) -> Result<&mut Renderer> {
+        if self.current.as_ref().is_none_or(|(i, _)| *i != k) {
+            // Free the previous output's bricks before building the next one's.
+            self.current = None;
+            let cpu = self.series.outputs()[k].renderer(&self.scene.field)?;
+            let (r, _) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
+            self.current = Some((k, r));
+        }
+        Ok(&mut self.current.as_mut().expect("just set").1)
+    }
 }
 
 /// Open every output, sort them by time, build the scene from the first and fix the
@@ -68,72 +85,57 @@ struct Output {
 fn prepare(
     args: &RenderArgs,
     base: Option<Scene>,
+    base_file: Option<&Path>,
     sources: Vec<DataSource>,
-) -> Result<(Scene, Vec<Option<Output>>)> {
-    let mut opened = Vec::new();
-    for source in sources {
-        let (h, found) = dataset::open_source_described(&source)?;
+) -> Result<Prepared> {
+    let series = Series::open(sources)?;
+    for out in series.outputs() {
+        let (h, ds) = (&out.dataset.hierarchy, &out.dataset);
         println!(
             "{}: {}, t = {}{}, {} levels, {} patches",
             h.origin(),
-            found.format,
+            ds.format.name(),
             h.time(),
-            redshift_suffix(found.redshift),
+            redshift_suffix(ds.redshift),
             h.levels().len(),
             h.num_patches()
         );
-        for n in &found.notes {
+        for n in &ds.notes {
             println!("note: {n}");
         }
-        opened.push((source, h, found.redshift));
     }
-    opened.sort_by(|a, b| a.1.time().total_cmp(&b.1.time()));
-    let Some((first_source, first, _)) = opened.first() else {
-        bail!("the series has no outputs");
-    };
-    let mut scene = render::build_scene(args, base, first_source.clone(), first)?;
-    let range_field = match &scene.transfer_function {
-        TransferFunction::Colormap(c) if c.range.is_none() => Some(scene.field.clone()),
-        TransferFunction::Physical(p) if p.density_ref.is_none() => Some(p.density_field.clone()),
-        _ => None,
-    };
-    let mut outputs = Vec::new();
-    let mut global = [f64::INFINITY, f64::NEG_INFINITY];
-    for (source, h, redshift) in opened {
-        h.field_index(&scene.field)
-            .with_context(|| format!("in {}", h.origin()))?;
-        let renderer = AnyRenderer::new(args.backend, args.gpu, &h, &scene.field)?;
-        if let Some(f) = &range_field {
-            let index = h
-                .field_index(f)
-                .with_context(|| format!("in {}", h.origin()))?;
-            let [lo, hi] = renderer
-                .cpu()
-                .field_bricks(index, ValueSpace::Linear)?
-                .data_range();
-            global = [global[0].min(lo), global[1].max(hi)];
-        }
-        outputs.push(Some(Output {
-            source,
-            time: h.time(),
-            redshift,
-            renderer,
-        }));
-    }
-    if let Some(f) = &range_field {
-        match &mut scene.transfer_function {
-            TransferFunction::Colormap(c) => c.range = Some(global),
-            TransferFunction::Physical(p) => p.density_ref = Some(global[1]),
-            TransferFunction::Projection => {}
-        }
+    let first = series.first();
+    let mut scene = render::build_scene(
+        args,
+        base,
+        base_file,
+        first.source.clone(),
+        &first.dataset.hierarchy,
+    )?;
+    let provenance = base_file.map_or_else(Provenance::defaults, Provenance::file);
+    series.check_fields(&scene, &provenance)?;
+    let bar = progress::bar("ranges", series.outputs().len() as u64);
+    let (fixed, first_cpu) =
+        series.fix_range(&mut scene, &|done, _| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    if let Some(f) = &fixed {
         println!(
-            "range of {f} over the {} outputs: [{:e}, {:e}], fixed for every frame",
-            outputs.len(),
-            global[0],
-            global[1]
+            "range of {} over the {} outputs: [{:e}, {:e}], fixed for every frame",
+            f.field,
+            series.outputs().len(),
+            f.range[0],
+            f.range[1]
         );
     }
-    Ok((scene, outputs))
+    let (first_renderer, choice) = Renderer::from_cpu(args.backend, args.gpu.options(), first_cpu)?;
+    report_choice(args.backend, &choice);
+    Ok(Prepared {
+        scene,
+        series,
+        current: Some((0, first_renderer)),
+        backend: args.backend,
+        gpu: args.gpu.options(),
+    })
 }
 
 /// The range the transfer function maps, as printed for each frame.
@@ -156,60 +158,52 @@ fn sources(
     args: &RenderArgs,
     outputs: &[PathBuf],
     base: Option<&Scene>,
+    base_file: Option<&Path>,
 ) -> Result<Vec<DataSource>> {
     if outputs.is_empty() {
-        return Ok(vec![render::data_source(args, None, base)?]);
+        return Ok(vec![render::data_source(args, None, base, base_file)?]);
     }
     outputs
         .iter()
-        .map(|p| render::data_source(args, Some(p), base))
+        .map(|p| render::data_source(args, Some(p), base, base_file))
         .collect()
 }
 
-/// Render `out` from `camera` with the scene's transfer function and sampling.
-fn render_image(out: &mut Output, scene: &Scene, camera: &Camera) -> Result<Image> {
-    let optics = out.renderer.cpu().optics(&scene.transfer_function)?;
-    let (image, _) = out.renderer.render_with_progress(
+/// Render output `k` from `camera` with the scene's transfer function and sampling.
+fn render_image(p: &mut Prepared, k: usize, camera: &Camera) -> Result<Image> {
+    let scene = p.scene.clone();
+    let renderer = p.renderer(k)?;
+    let optics = renderer.optics(&scene.transfer_function)?;
+    let (image, _) = renderer.render(
         camera,
         scene.image.width,
         scene.image.height,
         &optics,
         &scene.render,
-        &|_, _| {},
     )?;
     Ok(image)
 }
 
-/// Render one frame of `out` from `camera` and write it to `path` atomically, with the
-/// time drawn on it when `label` is set.
+/// Render one frame of output `k` from `camera` and write it to `path` atomically, with
+/// its label drawn on it when `label` is set.
 fn render_frame(
-    out: &mut Output,
-    scene: &Scene,
+    p: &mut Prepared,
+    k: usize,
     camera: &Camera,
     tone: &ToneMap,
     label: bool,
     path: &Path,
 ) -> Result<()> {
-    let image = render_image(out, scene, camera)?;
+    let image = render_image(p, k, camera)?;
     if label {
         let mut rgb = to_rgb8(&image, tone);
-        let text = label_text(out.time, out.redshift);
+        let text = p.series.outputs()[k].label();
         draw_label(&mut rgb, image.width(), image.height(), &text)?;
         write_rgb_png(path, &rgb, image.width(), image.height())?;
     } else {
         write_image(path, &image, tone).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
-}
-
-/// The label of an output: "z = ..." for a cosmological one (as yt's timestamp with
-/// redshift), else "t = ..." in code time.
-fn label_text(time: f64, redshift: Option<f64>) -> String {
-    match redshift {
-        Some(z) => format!("z = {z:.3}"),
-        None if time == 0.0 || (1e-3..1e5).contains(&time.abs()) => format!("t = {time:.4}"),
-        None => format!("t = {time:.3e}"),
-    }
 }
 
 /// ", z = ..." after an output's time in the listings, where it has a redshift.
@@ -237,18 +231,16 @@ fn numbered(path: &Path, i: usize) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// The exposure of every frame: measured once (on the first frame) when `auto`, so that
-/// frames stay comparable.
-fn series_exposure(
-    args: &RenderArgs,
-    scene: &Scene,
-    first: &mut Output,
-    camera: &Camera,
-) -> Result<ToneMap> {
-    let mut tone = scene.tone_map;
-    if render::auto_exposure(args, scene) {
-        let image = render_image(first, scene, camera)?;
-        tone.exposure = ToneMap::auto_exposure(&image, 99.5);
+/// The tone map of every frame: an `auto` exposure is measured once (on the first
+/// frame), so that frames stay comparable.
+fn series_tone(args: &RenderArgs, p: &mut Prepared, camera: &Camera) -> Result<ToneMap> {
+    let exposure = match args.exposure {
+        None if p.scene.auto_exposure_by_default(args.scene.is_some()) => Some(Exposure::Auto),
+        e => e,
+    };
+    let scene = p.scene.clone();
+    let tone = series_tone_map(&scene, exposure, || render_image(p, 0, camera))?;
+    if exposure == Some(Exposure::Auto) {
         println!(
             "exposure {:.4} (auto, from the first output), fixed for every frame",
             tone.exposure
@@ -270,132 +262,52 @@ fn check_label(args: &RenderArgs, path: &Path) -> Result<()> {
 /// `amray render` of a time series: one image per output, in time order.
 pub fn render_series(args: &RenderArgs, paths: &[PathBuf]) -> Result<()> {
     check_label(args, &args.output)?;
-    let base = match &args.scene {
-        Some(p) => Some(Scene::load(p)?),
-        None => None,
-    };
-    let sources = sources(args, paths, base.as_ref())?;
-    let (scene, mut outputs) = prepare(args, base, sources)?;
+    let base_file = args.scene.as_deref();
+    let base = render::load_scene(base_file)?;
+    let sources = sources(args, paths, base.as_ref(), base_file)?;
+    let mut p = prepare(args, base, base_file, sources)?;
     if args.label_time {
         register_font()?;
     }
-    let single = outputs.len() == 1;
-    let first = outputs[0].as_mut().expect("present");
-    let tone = series_exposure(args, &scene, first, &scene.camera)?;
-    let bar = progress::bar("outputs", outputs.len() as u64);
-    for (i, out) in outputs.iter_mut().enumerate() {
-        let out = out.as_mut().expect("present");
-        let path = if single {
+    let n = p.series.outputs().len();
+    let camera = p.scene.camera;
+    let tone = series_tone(args, &mut p, &camera)?;
+    let bar = progress::bar("outputs", n as u64);
+    for i in 0..n {
+        let path = if n == 1 {
             args.output.clone()
         } else {
             numbered(&args.output, i)
         };
-        render_frame(out, &scene, &scene.camera, &tone, args.label_time, &path)?;
+        render_frame(&mut p, i, &camera, &tone, args.label_time, &path)?;
         bar.inc(1);
+        let out = &p.series.outputs()[i];
         bar.suspend(|| {
             println!(
                 "{}: t = {}{} ({}), {} of {}, {}",
                 path.display(),
-                out.time,
-                redshift_suffix(out.redshift),
+                out.time(),
+                redshift_suffix(out.dataset.redshift),
                 out.source
                     .path
                     .as_deref()
                     .map(|p| p.display().to_string())
                     .unwrap_or_else(|| "synthetic".into()),
-                render::tf_name(&scene.transfer_function),
-                scene.field,
-                tf_range(&scene.transfer_function)
+                p.scene.transfer_function.name(),
+                p.scene.field,
+                tf_range(&p.scene.transfer_function)
             )
         });
     }
     bar.finish_and_clear();
     if let Some(path) = &args.save_scene {
-        scene.save(path)?;
+        p.scene.save(path)?;
         println!(
             "scene (first output, fixed range) saved to {}",
             path.display()
         );
     }
     Ok(())
-}
-
-fn lerp3(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
-    [0, 1, 2].map(|k| a[k] + (b[k] - a[k]) * t)
-}
-
-/// `v` rotated by `angle` radians about the unit axis `k` (Rodrigues).
-fn rotate(v: [f64; 3], k: [f64; 3], angle: f64) -> [f64; 3] {
-    let (s, c) = angle.sin_cos();
-    let cross = [
-        k[1] * v[2] - k[2] * v[1],
-        k[2] * v[0] - k[0] * v[2],
-        k[0] * v[1] - k[1] * v[0],
-    ];
-    let dot = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
-    [0, 1, 2].map(|i| v[i] * c + cross[i] * s + k[i] * dot * (1.0 - c))
-}
-
-/// The camera path of a movie.
-enum CameraPath {
-    /// Orbit by this many degrees.
-    Orbit { base: Camera, degrees: f64 },
-    /// Interpolate between two cameras.
-    Between { a: Camera, b: Camera },
-}
-
-impl CameraPath {
-    /// The camera of frame `i` of `n`.
-    fn camera(&self, i: u32, n: u32) -> Camera {
-        match self {
-            CameraPath::Orbit { base, degrees } => {
-                // A whole number of turns would repeat the first frame at the end.
-                let full = (degrees / 360.0).fract() == 0.0;
-                let denom = if full || n < 2 { n } else { n - 1 };
-                let angle = degrees.to_radians() * f64::from(i) / f64::from(denom.max(1));
-                let norm = base.up.iter().map(|u| u * u).sum::<f64>().sqrt();
-                let k = base.up.map(|u| u / norm);
-                let rel = [0, 1, 2].map(|j| base.position[j] - base.look_at[j]);
-                let r = rotate(rel, k, angle);
-                Camera {
-                    position: [0, 1, 2].map(|j| base.look_at[j] + r[j]),
-                    ..*base
-                }
-            }
-            CameraPath::Between { a, b } => {
-                let t = if n < 2 {
-                    0.0
-                } else {
-                    f64::from(i) / f64::from(n - 1)
-                };
-                let lens = match (a.lens, b.lens) {
-                    (Lens::Perspective { fov_y: fa }, Lens::Perspective { fov_y: fb }) => {
-                        Lens::Perspective {
-                            fov_y: fa + (fb - fa) * t,
-                        }
-                    }
-                    (Lens::Orthographic { width: wa }, Lens::Orthographic { width: wb }) => {
-                        Lens::Orthographic {
-                            width: wa + (wb - wa) * t,
-                        }
-                    }
-                    (la, lb) => {
-                        if t < 0.5 {
-                            la
-                        } else {
-                            lb
-                        }
-                    }
-                };
-                Camera {
-                    position: lerp3(a.position, b.position, t),
-                    look_at: lerp3(a.look_at, b.look_at, t),
-                    up: lerp3(a.up, b.up, t),
-                    lens,
-                }
-            }
-        }
-    }
 }
 
 /// The file name of frame `i`.
@@ -468,20 +380,18 @@ pub fn run(args: &MovieArgs) -> Result<()> {
             dir.display()
         );
     }
-    let base = match (&args.from, &r.scene) {
-        (Some(p), _) | (None, Some(p)) => Some(Scene::load(p)?),
-        _ => None,
-    };
-    let paths = dataset::expand_outputs(&r.paths)?;
-    let sources = sources(r, &paths, base.as_ref())?;
-    let (scene, mut outputs) = prepare(r, base, sources)?;
+    let base_file = args.from.as_deref().or(r.scene.as_deref());
+    let base = render::load_scene(base_file)?;
+    let paths = expand_outputs(&r.paths)?;
+    let sources = sources(r, &paths, base.as_ref(), base_file)?;
+    let mut p = prepare(r, base, base_file, sources)?;
     let path = match (&args.to, args.orbit) {
         (Some(to), _) => CameraPath::Between {
-            a: scene.camera,
-            b: Scene::load(to)?.camera,
+            a: p.scene.camera,
+            b: Scene::load_checked(to)?.camera,
         },
         (None, degrees) => CameraPath::Orbit {
-            base: scene.camera,
+            base: p.scene.camera,
             degrees: degrees.unwrap_or(0.0),
         },
     };
@@ -497,8 +407,8 @@ pub fn run(args: &MovieArgs) -> Result<()> {
             CameraPath::Orbit { degrees, .. } => PathRecord::Orbit { degrees: *degrees },
             CameraPath::Between { b, .. } => PathRecord::To { camera: *b },
         },
-        outputs: outputs.iter().flatten().map(|o| &o.source).collect(),
-        scene: &scene,
+        outputs: p.series.outputs().iter().map(|o| &o.source).collect(),
+        scene: &p.scene,
     };
     let has_frames = (0..args.frames).any(|i| dir.join(frame_name(i)).is_file());
     record.claim(dir, has_frames)?;
@@ -506,34 +416,26 @@ pub fn run(args: &MovieArgs) -> Result<()> {
         register_font()?;
     }
     let n = args.frames;
-    let m = outputs.len();
-    let first = outputs[0].as_mut().expect("present");
-    let tone = series_exposure(r, &scene, first, &path.camera(0, n))?;
+    let m = p.series.outputs().len();
+    let tone = series_tone(r, &mut p, &path.camera(0, n))?;
     println!(
         "{n} frames over {m} outputs, {}x{} {} of {}, {}",
-        scene.image.width,
-        scene.image.height,
-        render::tf_name(&scene.transfer_function),
-        scene.field,
-        tf_range(&scene.transfer_function)
+        p.scene.image.width,
+        p.scene.image.height,
+        p.scene.transfer_function.name(),
+        p.scene.field,
+        tf_range(&p.scene.transfer_function)
     );
     let bar = progress::bar("frames", u64::from(n));
     let (mut reused, mut rendered) = (0, 0);
     for i in 0..n {
         // Frames spread evenly over the outputs, in time order.
         let k = (i as usize * m) / n as usize;
-        // Outputs before k have all their frames: free their bricks.
-        for o in outputs.iter_mut().take(k) {
-            o.take();
-        }
         let frame = dir.join(frame_name(i));
         if frame.is_file() {
             reused += 1;
         } else {
-            let out = outputs[k]
-                .as_mut()
-                .expect("outputs are freed only once passed");
-            render_frame(out, &scene, &path.camera(i, n), &tone, r.label_time, &frame)?;
+            render_frame(&mut p, k, &path.camera(i, n), &tone, r.label_time, &frame)?;
             rendered += 1;
         }
         bar.inc(1);
@@ -543,9 +445,12 @@ pub fn run(args: &MovieArgs) -> Result<()> {
         "{}: {n} frames ({rendered} rendered, {reused} reused from an earlier run)",
         dir.display()
     );
-    if let Some(p) = &r.save_scene {
-        scene.save(p)?;
-        println!("scene (first frame, fixed range) saved to {}", p.display());
+    if let Some(file) = &r.save_scene {
+        p.scene.save(file)?;
+        println!(
+            "scene (first frame, fixed range) saved to {}",
+            file.display()
+        );
     }
     encode_mp4(dir)
 }
@@ -553,36 +458,6 @@ pub fn run(args: &MovieArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn labels_show_the_redshift_of_a_cosmological_output() {
-        assert_eq!(label_text(2.5, Some(15.0)), "z = 15.000");
-        assert_eq!(label_text(2.5, None), "t = 2.5000");
-        assert_eq!(label_text(3.2e13, None), "t = 3.200e13");
-    }
-
-    #[test]
-    fn a_quarter_orbit_about_z_turns_x_into_y() {
-        let base = Camera {
-            position: [1.0, 0.0, 0.0],
-            look_at: [0.0, 0.0, 0.0],
-            up: [0.0, 0.0, 2.0],
-            lens: Lens::Perspective { fov_y: 30.0 },
-        };
-        let path = CameraPath::Orbit {
-            base,
-            degrees: 90.0,
-        };
-        let p = path.camera(1, 2).position;
-        assert!((p[0]).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12 && p[2].abs() < 1e-12);
-        // A full turn ends one step short of the start.
-        let full = CameraPath::Orbit {
-            base: path.camera(0, 2),
-            degrees: 360.0,
-        };
-        let p = full.camera(2, 4).position;
-        assert!((p[0] + 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn numbered_names_keep_the_extension() {

@@ -27,7 +27,7 @@ use amray::optics::physical::{Filter, PhysicalTf, normalised_fluxes};
 use amray::render::{CpuRenderer, RenderOptions};
 use amray::scene::DataSource;
 
-use crate::{dataset, progress};
+use crate::progress;
 
 /// Arguments of `amray optics`.
 #[derive(Args, Debug)]
@@ -262,11 +262,9 @@ fn reddening_strip(path: &Path, args: &OpticsArgs) -> Result<()> {
     );
     // Fail on an unwritable destination before minutes of rendering, not after.
     check_parent_dir(path)?;
-    let h = dataset::open_source(&DataSource {
-        path: None,
-        synth: Some(args.synth.clone()),
-        seed: Some(args.seed),
-    })?;
+    let h = DataSource::synth(&args.synth, Some(args.seed))
+        .open()?
+        .hierarchy;
     let renderer = CpuRenderer::new(&h, "density")?;
     let camera = Camera::overview(h.geometry(), 40.0);
     let opts = RenderOptions::default();

@@ -7,14 +7,15 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
-use amray::camera::{Axis, Camera, Lens};
-use amray::image::{ImageFormat, ToneMap, write_image};
+use amray::camera::{Axis, Lens};
+use amray::image::{Exposure, ImageFormat, write_image};
 use amray::optics::physical::{Filter, PhysicalTf, parse_filters};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
-use amray::render::{Interpolation, RenderOptions};
-use amray::scene::{DataSource, ImageSize, Scene};
+use amray::render::Interpolation;
+use amray::scene::{DataSource, Provenance, Scene};
+use amray_gpu::{Backend, Renderer};
 
-use super::gpu::{AnyRenderer, Backend, GpuArgs};
+use super::gpu::{GpuArgs, parse_backend, report_choice};
 use crate::dataset;
 use crate::progress;
 
@@ -121,13 +122,13 @@ pub struct RenderArgs {
     #[arg(long)]
     pub termination: Option<f64>,
     /// Exposure multiplier for PNG output, or `auto` (99.5th luminance percentile to 1).
-    #[arg(long)]
-    pub exposure: Option<String>,
+    #[arg(long, value_parser = parse_exposure, allow_hyphen_values = true)]
+    pub exposure: Option<Exposure>,
     /// Background colour `R,G,B` (linear, 0..1) composited through the transmittance.
-    #[arg(long, value_parser = parse_triple)]
+    #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     pub background: Option<[f64; 3]>,
     /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
-    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    #[arg(long, default_value = "cpu", value_parser = parse_backend)]
     pub backend: Backend,
     #[command(flatten)]
     pub gpu: GpuArgs,
@@ -189,20 +190,22 @@ fn parse_triple(s: &str) -> Result<[f64; 3], String> {
     parse_list::<3>(s)
 }
 
+fn parse_exposure(s: &str) -> Result<Exposure, String> {
+    s.parse()
+}
+
 /// Run `amray render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     ImageFormat::from_path(&args.output)?;
-    let outputs = dataset::expand_outputs(&args.paths)?;
+    let outputs = amray::series::expand_outputs(&args.paths)?;
     if outputs.len() > 1 || args.label_time {
         return super::movie::render_series(args, &outputs);
     }
-    let base = match &args.scene {
-        Some(p) => Some(Scene::load(p)?),
-        None => None,
-    };
-    let data = data_source(args, outputs.first(), base.as_ref())?;
+    let base = load_scene(args.scene.as_deref())?;
+    let data = data_source(args, outputs.first(), base.as_ref(), args.scene.as_deref())?;
     let start = std::time::Instant::now();
-    let (h, found) = dataset::open_source_described(&data)?;
+    let ds = data.open()?;
+    let h = &ds.hierarchy;
     println!(
         "{}: {} levels, {} patches ({:.2} s)",
         h.origin(),
@@ -210,10 +213,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         h.num_patches(),
         start.elapsed().as_secs_f64()
     );
-    found.print();
-    let mut scene = build_scene(args, base, data, &h)?;
-    let mut renderer = AnyRenderer::new(args.backend, args.gpu, &h, &scene.field)?;
-    let optics = renderer.cpu().optics(&scene.transfer_function)?;
+    dataset::print_found(&ds);
+    let mut scene = build_scene(args, base, args.scene.as_deref(), data, h)?;
+    let (mut renderer, choice) = Renderer::new(args.backend, args.gpu.options(), h, &scene.field)?;
+    report_choice(args.backend, &choice);
+    let optics = renderer.optics(&scene.transfer_function)?;
     let frame = scene.camera.frame(scene.image.width, scene.image.height)?;
     if let Some(up) = frame.up_replaced {
         println!("note: the up vector is parallel to the view direction; using {up:?} instead");
@@ -229,7 +233,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     )?;
     bar.finish_and_clear();
     if auto_exposure(args, &scene) {
-        scene.tone_map.exposure = ToneMap::auto_exposure(&image, 99.5);
+        scene.tone_map.exposure = Exposure::Auto.resolve(&image);
     }
     write_image(&args.output, &image, &scene.tone_map)
         .with_context(|| format!("writing {}", args.output.display()))?;
@@ -238,7 +242,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         args.output.display(),
         scene.image.width,
         scene.image.height,
-        tf_name(&scene.transfer_function),
+        scene.transfer_function.name(),
         scene.field,
         stats.seconds,
         renderer.cpu().partition_seconds,
@@ -254,20 +258,20 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// Whether the exposure is measured from the image: `--exposure auto`, or a projection
-/// with neither an exposure nor a scene given.
-pub(super) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
-    args.exposure.as_deref() == Some("auto")
-        || (args.exposure.is_none()
-            && args.scene.is_none()
-            && scene.transfer_function == TransferFunction::Projection)
+/// The scene file named by `--scene`, read (its values are checked with the flags').
+pub(super) fn load_scene(path: Option<&std::path::Path>) -> Result<Option<Scene>> {
+    Ok(match path {
+        Some(p) => Some(Scene::load(p)?),
+        None => None,
+    })
 }
 
-pub(super) fn tf_name(tf: &TransferFunction) -> &'static str {
-    match tf {
-        TransferFunction::Projection => "projection",
-        TransferFunction::Colormap(_) => "colormap",
-        TransferFunction::Physical(_) => "physical",
+/// Whether the exposure is measured from the image: `--exposure auto`, or where no
+/// exposure is given, as the library's default policy says.
+pub(super) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
+    match args.exposure {
+        Some(e) => e == Exposure::Auto,
+        None => scene.auto_exposure_by_default(args.scene.is_some()),
     }
 }
 
@@ -276,6 +280,7 @@ pub(super) fn data_source(
     args: &RenderArgs,
     path: Option<&PathBuf>,
     base: Option<&Scene>,
+    base_file: Option<&std::path::Path>,
 ) -> Result<DataSource> {
     if path.is_some() || args.synth.is_some() {
         return Ok(DataSource {
@@ -287,6 +292,8 @@ pub(super) fn data_source(
     match base {
         Some(s) => {
             let mut d = s.data.clone();
+            let provenance = base_file.map_or_else(Provenance::defaults, Provenance::file);
+            d.check().map_err(|e| e.into_error(&provenance))?;
             if args.seed.is_some() {
                 d.seed = args.seed;
             }
@@ -296,43 +303,42 @@ pub(super) fn data_source(
     }
 }
 
-/// The scene to render: the base scene (or defaults for `h`) with the flags applied.
+/// The scene to render: the base scene (or the library's defaults for `h`) with the
+/// flags applied, every value checked and named, when invalid, by its flag or its scene
+/// file and key.
 pub(super) fn build_scene(
     args: &RenderArgs,
     base: Option<Scene>,
+    base_file: Option<&std::path::Path>,
     data: DataSource,
     h: &amray::Hierarchy,
 ) -> Result<Scene> {
-    let g = h.geometry();
-    let default_field = if h.fields().iter().any(|f| f == "density") {
-        "density".to_string()
-    } else {
-        h.fields().first().cloned().unwrap_or_default()
-    };
-    let mut scene = base.unwrap_or_else(|| Scene {
-        data: data.clone(),
-        field: default_field,
-        image: ImageSize {
-            width: 512,
-            height: 512,
-        },
-        camera: Camera::overview(g, 40.0),
-        transfer_function: TransferFunction::default(),
-        render: RenderOptions::default(),
-        tone_map: ToneMap::default(),
-    });
+    let mut provenance = base_file.map_or_else(Provenance::defaults, Provenance::file);
+    let mut scene = base.unwrap_or_else(|| Scene::for_dataset(h, data.clone()));
+    if args.synth.is_some() || !args.paths.is_empty() {
+        provenance.set(
+            "data",
+            if args.synth.is_some() {
+                "--synth"
+            } else {
+                "PATH"
+            },
+        );
+    }
     scene.data = data;
     if let Some(f) = &args.field {
         scene.field = f.clone();
+        provenance.set("field", "--field");
     }
-    h.field_index(&scene.field)?;
-    apply_tf(args, &mut scene.transfer_function);
-    apply_camera(args, &mut scene, g);
+    apply_tf(args, &mut scene.transfer_function, &mut provenance);
+    apply_camera(args, &mut scene, h.geometry(), &mut provenance);
     if let Some(s) = args.step {
         scene.render.step = s;
+        provenance.set("render.step", "--step");
     }
     if let Some(t) = args.termination {
         scene.render.termination = t;
+        provenance.set("render.termination", "--termination");
     }
     if let Some(i) = args.interp {
         scene.render.interpolation = match i {
@@ -340,24 +346,27 @@ pub(super) fn build_scene(
             InterpKind::Trilinear => Interpolation::Trilinear,
         };
     }
-    if !(scene.render.step > 0.0 && scene.render.step.is_finite()) {
-        bail!(
-            "--step must be a positive number, got {}",
-            scene.render.step
-        );
-    }
-    if let Some(e) = args.exposure.as_deref().filter(|e| *e != "auto") {
-        scene.tone_map.exposure = e
-            .parse()
-            .with_context(|| format!("--exposure must be a number or auto, got {e:?}"))?;
+    if let Some(Exposure::Fixed(e)) = args.exposure {
+        scene.tone_map.exposure = e;
+        provenance.set("tone_map.exposure", "--exposure");
     }
     if let Some(b) = args.background {
         scene.tone_map.background = b.map(|v| v as f32);
+        provenance.set("tone_map.background", "--background");
     }
+    scene.check(&provenance)?;
+    scene.check_fields(h, &provenance)?;
     Ok(scene)
 }
 
-fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction) {
+/// Record that flag `name` set `key` when `given`.
+fn mark(p: &mut Provenance, given: bool, key: &str, name: &str) {
+    if given {
+        p.set(key, name);
+    }
+}
+
+fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction, p: &mut Provenance) {
     let wants_colormap =
         args.cmap.is_some() || args.log || args.range.is_some() || args.opacity_scale.is_some();
     match args.tf {
@@ -373,6 +382,7 @@ fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction) {
         }
         _ => {}
     }
+    mark(p, args.tf.is_some(), "transfer_function", "--tf");
     if let TransferFunction::Colormap(c) = tf {
         if let Some(name) = &args.cmap {
             c.colormap = name.clone();
@@ -386,44 +396,81 @@ fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction) {
         if let Some(o) = args.opacity_scale {
             c.opacity_scale = o;
         }
+        mark(
+            p,
+            args.cmap.is_some(),
+            "transfer_function.colormap",
+            "--cmap",
+        );
+        mark(p, args.log, "transfer_function.scale", "--log");
+        mark(
+            p,
+            args.range.is_some(),
+            "transfer_function.range",
+            "--range",
+        );
+        let o = args.opacity_scale.is_some();
+        mark(p, o, "transfer_function.opacity_scale", "--opacity-scale");
     }
-    if let TransferFunction::Physical(p) = tf {
+    if let TransferFunction::Physical(phys) = tf {
         if let Some(v) = args.emission_scale {
-            p.emission_scale = v;
+            phys.emission_scale = v;
         }
         if let Some(v) = args.absorption_scale {
-            p.absorption_scale = v;
+            phys.absorption_scale = v;
         }
         if let Some(f) = args.filters {
-            p.filters = f;
+            phys.filters = f;
         }
         if let Some(f) = &args.temperature_field {
-            p.temperature_field = f.clone();
+            phys.temperature_field = f.clone();
         }
         if let Some(f) = &args.density_field {
-            p.density_field = f.clone();
+            phys.density_field = f.clone();
         }
         if let Some(r) = args.density_ref {
-            p.density_ref = Some(r);
+            phys.density_ref = Some(r);
+        }
+        for (given, key, name) in [
+            (
+                args.emission_scale.is_some(),
+                "emission_scale",
+                "--emission-scale",
+            ),
+            (
+                args.absorption_scale.is_some(),
+                "absorption_scale",
+                "--absorption-scale",
+            ),
+            (args.filters.is_some(), "filters", "--filters"),
+            (
+                args.temperature_field.is_some(),
+                "temperature_field",
+                "--temperature-field",
+            ),
+            (
+                args.density_field.is_some(),
+                "density_field",
+                "--density-field",
+            ),
+            (args.density_ref.is_some(), "density_ref", "--density-ref"),
+        ] {
+            mark(p, given, &format!("transfer_function.{key}"), name);
         }
     }
 }
 
-fn apply_camera(args: &RenderArgs, scene: &mut Scene, g: &amray::Geometry) {
+fn apply_camera(args: &RenderArgs, scene: &mut Scene, g: &amray::Geometry, p: &mut Provenance) {
     if let Some(v) = args.view {
         let axis = match v {
             ViewAxis::X => Axis::X,
             ViewAxis::Y => Axis::Y,
             ViewAxis::Z => Axis::Z,
         };
-        scene.camera = Camera::axis_view(axis, g);
         let width = args.width.unwrap_or(scene.image.width);
-        scene.image = ImageSize {
-            width,
-            height: args
-                .height
-                .unwrap_or_else(|| Camera::axis_view_height(axis, g, width)),
-        };
+        scene.set_axis_view(axis, g, width, args.height);
+        p.set("camera", "--view");
+        p.set("image", "--view");
     } else {
         if let Some(w) = args.width {
             scene.image.width = w;
@@ -433,11 +480,22 @@ fn apply_camera(args: &RenderArgs, scene: &mut Scene, g: &amray::Geometry) {
             scene.image.height = hgt;
         }
     }
-    if let Some(p) = args.position {
-        scene.camera.position = p;
+    let size_flags = match (args.width, args.height) {
+        (Some(_), Some(_)) => Some("--width and --height"),
+        (Some(_), None) => Some("--width"),
+        (None, Some(_)) => Some("--height"),
+        (None, None) => None,
+    };
+    if let Some(flags) = size_flags {
+        p.set("image", flags);
     }
-    if let Some(p) = args.look_at {
-        scene.camera.look_at = p;
+    mark(p, args.width.is_some(), "image.width", "--width");
+    mark(p, args.height.is_some(), "image.height", "--height");
+    if let Some(pos) = args.position {
+        scene.camera.position = pos;
+    }
+    if let Some(l) = args.look_at {
+        scene.camera.look_at = l;
     }
     if let Some(u) = args.up {
         scene.camera.up = u;
@@ -448,4 +506,14 @@ fn apply_camera(args: &RenderArgs, scene: &mut Scene, g: &amray::Geometry) {
     if let Some(w) = args.ortho_width {
         scene.camera.lens = Lens::Orthographic { width: w };
     }
+    mark(p, args.position.is_some(), "camera.position", "--position");
+    mark(p, args.look_at.is_some(), "camera.look_at", "--look-at");
+    mark(p, args.up.is_some(), "camera.up", "--up");
+    mark(p, args.fov.is_some(), "camera.lens", "--fov");
+    mark(
+        p,
+        args.ortho_width.is_some(),
+        "camera.lens",
+        "--ortho-width",
+    );
 }

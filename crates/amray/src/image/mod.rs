@@ -6,12 +6,14 @@
 //! [`write_npy`] (float radiance) write one format each. Every writer encodes in memory
 //! and then writes atomically, so a failed or interrupted write leaves no partial file.
 
+mod exposure;
 mod exr;
 mod format;
 mod npy;
 mod png;
 mod tone_map;
 
+pub use exposure::Exposure;
 pub use exr::{EXR_CHANNELS, write_exr};
 pub use format::{ImageFormat, write_image};
 pub use npy::write_npy;

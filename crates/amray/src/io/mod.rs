@@ -19,6 +19,8 @@ pub enum Format {
     Plotfile,
     /// An Enzo output: parameter file, `.hierarchy`, packed HDF5 `.cpuNNNN` files.
     Enzo,
+    /// Generated in memory by [`crate::synth`].
+    Synthetic,
 }
 
 impl Format {
@@ -27,6 +29,7 @@ impl Format {
         match self {
             Format::Plotfile => "AMReX plotfile",
             Format::Enzo => "Enzo (packed HDF5)",
+            Format::Synthetic => "synthetic",
         }
     }
 }
@@ -77,6 +80,12 @@ pub fn open_dataset(path: &Path) -> Result<Dataset> {
     let format = detect(path)?;
     let (hierarchy, notes, redshift) = match format {
         Format::Plotfile => (plotfile::read(path)?, Vec::new(), None),
+        Format::Synthetic => {
+            return Err(Error::format(
+                path,
+                "synthetic data are generated, not read",
+            ));
+        }
         Format::Enzo => {
             let out = enzo::read_with(path, &enzo::EnzoOptions::default())?;
             let mut notes: Vec<String> = out.derived.iter().map(|d| d.how.clone()).collect();

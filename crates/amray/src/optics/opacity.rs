@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// One Gaussian bump of opacity.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Gaussian {
     /// Centre in mapped value `t`.
     pub center: f64,
@@ -16,7 +17,7 @@ pub struct Gaussian {
 
 /// Opacity as a function of the mapped value `t`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Opacity {
     /// Linear interpolation between `(t, opacity)` points sorted by `t`; constant
     /// beyond the first and last.

@@ -25,7 +25,7 @@ pub enum Scale {
 /// slab at opacity 1. The emission is `ε = colour(t) · κ(t)`: an opaque region shows its
 /// colour, a thin one adds `colour · κ · length`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct ColormapTf {
     /// Colormap name (see [`COLORMAP_NAMES`](super::COLORMAP_NAMES)); `_r` reverses.
     pub colormap: String,
@@ -67,6 +67,15 @@ pub enum TransferFunction {
 }
 
 impl TransferFunction {
+    /// The kind's name as scene files and the command line spell it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TransferFunction::Projection => "projection",
+            TransferFunction::Colormap(_) => "colormap",
+            TransferFunction::Physical(_) => "physical",
+        }
+    }
+
     /// The fields this transfer function samples, given the render's field: that field
     /// for projection and colormap, the density and temperature fields (in that order:
     /// the first is the one empty-space skipping tests) for the physical model.

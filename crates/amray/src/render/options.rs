@@ -31,7 +31,7 @@ pub enum Kernel {
 
 /// Sampling settings of a render.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct RenderOptions {
     /// Step `s` in units of the level's smallest cell size: `h_l = s · dx_l`.
     pub step: f64,

@@ -52,6 +52,16 @@ impl CpuRenderer {
         Ok(r)
     }
 
+    /// The hierarchy rendered.
+    pub fn hierarchy(&self) -> &Hierarchy {
+        &self.hierarchy
+    }
+
+    /// The name of the field projection and colormap transfer functions render.
+    pub fn field_name(&self) -> &str {
+        &self.hierarchy.fields()[self.field]
+    }
+
     /// The kD-tree.
     pub fn partition(&self) -> &Partition {
         &self.partition
@@ -155,6 +165,7 @@ impl CpuRenderer {
         opts: &RenderOptions,
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<(Image, RenderStats)> {
+        opts.check()?;
         let frame = camera.frame(width, height)?;
         let volume = Volume::with_secondary(
             &self.partition,

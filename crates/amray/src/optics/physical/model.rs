@@ -26,7 +26,7 @@ use crate::{Error, Result};
 
 /// The physical transfer function as the user describes it (and scene files store it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct PhysicalTf {
     /// Radiance of a domain-wide slab at `ρ = ρ_ref` in its brightest channel, without
     /// absorption. Finite and ≥ 0.

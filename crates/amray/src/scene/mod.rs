@@ -2,9 +2,18 @@
 //! camera, image size, transfer function, sampling and tone mapping — as TOML that
 //! `amray render --scene` reads and `--save-scene` writes.
 
+mod check;
+mod data;
+mod defaults;
+mod provenance;
+
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+
+pub use check::Invalid;
+pub use provenance::Provenance;
 
 use crate::camera::Camera;
 use crate::image::ToneMap;
@@ -71,10 +80,51 @@ impl Scene {
         toml::to_string(self).expect("a scene always serialises")
     }
 
-    /// Read a scene file.
+    /// The largest scene file read, in bytes (scene files are a few hundred bytes).
+    pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+    /// Read a scene file: a regular file (not a FIFO or a device, which could block or
+    /// never end) of at most [`Scene::MAX_FILE_BYTES`]. The values are parsed, not
+    /// checked: see [`Scene::check`].
     pub fn load(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if !meta.is_file() {
+            return Err(Error::format(
+                path,
+                "not a regular file: a scene file must be a TOML file on disk",
+            ));
+        }
+        if meta.len() > Self::MAX_FILE_BYTES {
+            return Err(Error::format(
+                path,
+                format!(
+                    "{} bytes is too large for a scene file (the limit is {})",
+                    meta.len(),
+                    Self::MAX_FILE_BYTES
+                ),
+            ));
+        }
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .map_err(|e| Error::io(path, e))?
+            // The file may grow between the check and the read.
+            .take(Self::MAX_FILE_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(|e| Error::io(path, e))?;
+        if text.len() as u64 > Self::MAX_FILE_BYTES {
+            return Err(Error::format(
+                path,
+                "grew past the scene file size limit while read",
+            ));
+        }
         Scene::from_toml(&text, path)
+    }
+
+    /// Read a scene file and check its values, naming an invalid one by the file and key.
+    pub fn load_checked(path: &Path) -> Result<Scene> {
+        let scene = Scene::load(path)?;
+        scene.check(&Provenance::file(path))?;
+        Ok(scene)
     }
 
     /// Write a scene file atomically.

@@ -1,13 +1,17 @@
 //! Cameras (DESIGN §8, yt's Camera/Lens split): where the viewer is, and the lens that
 //! turns a pixel into a ray. Axis-aligned presets are oriented like yt's projections.
 
+mod path;
+
 use serde::{Deserialize, Serialize};
+
+pub use path::{CameraPath, rotate};
 
 use crate::{Error, Geometry, Result};
 
 /// How rays are made from pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Lens {
     /// Rays from the eye through the image plane.
     Perspective {
@@ -23,6 +27,7 @@ pub enum Lens {
 
 /// Where the viewer is and what it looks at.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Camera {
     /// Eye position (perspective) or a point on the image plane (orthographic).
     pub position: [f64; 3],
@@ -110,6 +115,22 @@ impl Camera {
             look_at: centre,
             up,
             lens: Lens::Orthographic { width: ext[h] },
+        }
+    }
+
+    /// An orthographic camera looking along `axis` that shows the whole domain in a
+    /// `width` x `height` image with square pixels, centred: the domain spans the image's
+    /// width or its height, whichever is tighter, and the rest is empty margin
+    /// (letterboxed, as yt's projection plots are).
+    pub fn axis_view_fitting(axis: Axis, geometry: &Geometry, width: u32, height: u32) -> Camera {
+        let (_, h, u) = axis.axes();
+        let ext = geometry.extent();
+        let aspect = f64::from(width.max(1)) / f64::from(height.max(1));
+        Camera {
+            lens: Lens::Orthographic {
+                width: ext[h].max(ext[u] * aspect),
+            },
+            ..Camera::axis_view(axis, geometry)
         }
     }
 
