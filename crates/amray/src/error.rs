@@ -1,5 +1,10 @@
 //! The library's one error type. Every variant names where the problem is (file, level,
 //! patch, field) and which rule was broken, so a user can find it without a debugger.
+//!
+//! Each message is whole: a variant that wraps another error prints it in its own
+//! message and keeps it in a field named `cause`, not as [`std::error::Error::source`],
+//! so that a reporter walking the source chain (`anyhow`'s `{:#}`) does not print the
+//! cause twice.
 
 use std::path::PathBuf;
 
@@ -11,12 +16,21 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[non_exhaustive]
 pub enum Error {
     /// The operating system refused an operation on a file.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file or directory involved.
         path: PathBuf,
         /// What the operating system said.
-        source: std::io::Error,
+        cause: std::io::Error,
+    },
+    /// A file a reader must read exists but is a directory, FIFO, socket or device. It is
+    /// refused before it is opened: opening a FIFO would wait for a writer.
+    #[error("{path}: not a regular file: it is a {kind}")]
+    NotRegularFile {
+        /// The file.
+        path: PathBuf,
+        /// What it is instead ("FIFO", "directory", "character device", ...).
+        kind: &'static str,
     },
     /// A text header could not be parsed.
     #[error("{path}:{line}: {what}")]
@@ -186,9 +200,9 @@ pub enum Error {
         /// The names that exist.
         available: Vec<String>,
     },
-    /// Reading one patch failed; `source` names the file and what is wrong with it.
+    /// Reading one patch failed; `cause` names the file and what is wrong with it.
     /// Readers of formats that number their patches (Enzo grids) say which one here.
-    #[error("{origin}: level {level} patch {patch} ({name}): {source}")]
+    #[error("{origin}: level {level} patch {patch} ({name}): {cause}")]
     InPatch {
         /// The dataset.
         origin: String,
@@ -199,7 +213,7 @@ pub enum Error {
         /// The format's own name for the patch ("Enzo grid 3").
         name: String,
         /// The error itself.
-        source: Box<Error>,
+        cause: Box<Error>,
     },
     /// A scene (camera, image size, render settings) cannot be rendered.
     #[error("invalid scene: {what}")]
@@ -228,23 +242,23 @@ pub enum Error {
         choices: Vec<String>,
     },
     /// An encoder failed to turn an image into file bytes.
-    #[error("{path}: cannot encode {format}: {source}")]
+    #[error("{path}: cannot encode {format}: {cause}")]
     Encode {
         /// The output file.
         path: PathBuf,
         /// The file format ("PNG", "OpenEXR", ...).
         format: &'static str,
         /// What the encoder said.
-        source: Box<dyn std::error::Error + Send + Sync>,
+        cause: Box<dyn std::error::Error + Send + Sync>,
     },
 }
 
 impl Error {
     /// Wrap an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Error {
+    pub fn io(path: impl Into<PathBuf>, cause: std::io::Error) -> Error {
         Error::Io {
             path: path.into(),
-            source,
+            cause,
         }
     }
 

@@ -24,7 +24,7 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<()> {
     let encode_error = |e: x::Error| Error::Encode {
         path: path.to_path_buf(),
         format: "OpenEXR",
-        source: Box::new(e),
+        cause: Box::new(e),
     };
     let plane =
         |pixels: &[[f32; 3]], c: usize| -> Vec<f32> { pixels.iter().map(|p| p[c]).collect() };

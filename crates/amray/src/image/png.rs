@@ -23,7 +23,7 @@ pub fn write_png(path: &Path, image: &Image, tone: &ToneMap) -> Result<()> {
         .map_err(|e| Error::Encode {
             path: path.to_path_buf(),
             format: "PNG",
-            source: Box::new(e),
+            cause: Box::new(e),
         })?;
     write_atomic(path, &bytes)
 }

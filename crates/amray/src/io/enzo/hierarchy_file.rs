@@ -12,8 +12,8 @@
 use std::collections::HashMap;
 
 use super::keyvalue::{Line, Value, parse_line};
-use super::params::MAX_DIM;
-use crate::io::plotfile::Fail;
+use super::params::{MAX_DIM, MAX_LABELS};
+use crate::io::text::Fail;
 
 /// One grid block of the hierarchy file, checked.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,7 +36,7 @@ pub(super) struct GridEntry {
     pub edge_line: usize,
     /// `BaryonFileName` and its line.
     pub file: Option<(String, usize)>,
-    /// `NumberOfBaryonFields`.
+    /// `NumberOfBaryonFields`, at least 1: a grid without fields has nothing to render.
     pub baryon_fields: i64,
 }
 
@@ -156,14 +156,26 @@ impl<'a> Block<'a> {
                 ));
             }
         }
-        let baryon_fields = match self.keys.get("NumberOfBaryonFields") {
-            Some(v) => v.int("NumberOfBaryonFields").map_err(|f| self.named(f))?,
-            None => 0,
+        let fields_v = self.need("NumberOfBaryonFields")?;
+        let baryon_fields = fields_v
+            .int("NumberOfBaryonFields")
+            .map_err(|f| self.named(f))?;
+        if !(1..=MAX_LABELS as i64).contains(&baryon_fields) {
+            return Err(self.fail(
+                Some(&fields_v),
+                format!(
+                    "NumberOfBaryonFields is {baryon_fields}: a grid to read has between 1 \
+                     and {MAX_LABELS} fields"
+                ),
+            ));
+        }
+        let file = match self.keys.get("BaryonFileName") {
+            Some(v) if v.word().is_empty() => {
+                return Err(self.fail(Some(v), "BaryonFileName has no value".into()));
+            }
+            Some(v) => Some((v.word().to_string(), v.line)),
+            None => None,
         };
-        let file = self
-            .keys
-            .get("BaryonFileName")
-            .map(|v| (v.word().to_string(), v.line));
         Ok(GridEntry {
             id: self.id,
             line: self.line,
@@ -248,6 +260,9 @@ impl HierarchyFile {
             .map(Block::check)
             .collect::<Result<Vec<_>, _>>()?;
         let mut links = vec![Links::default(); grids.len()];
+        // Which pointers each grid was given, 0 or not: Enzo writes both for every grid,
+        // so a missing one is a damaged file, not a grid without neighbours.
+        let mut given = vec![[false; 2]; grids.len()];
         for (id_text, this, v) in pointers {
             let name = if this {
                 "NextGridThisLevel"
@@ -260,7 +275,9 @@ impl HierarchyFile {
                 .ok()
                 .and_then(|id| index.get(&id).copied())
                 .ok_or_else(|| fail("no grid block has this number".into()))?;
-            let to = v.int(name).map_err(|f| fail(f.what))?;
+            let to = v
+                .int(name)
+                .map_err(|f| v.fail(format!("grid {id_text}: {}", f.what)))?;
             let target = match to {
                 0 => None,
                 t if t > 0 && index.contains_key(&(t as u64)) => Some(Link {
@@ -269,15 +286,31 @@ impl HierarchyFile {
                 }),
                 t => return Err(fail(format!("points to grid {t}, which has no block"))),
             };
+            let seen = &mut given[from][usize::from(!this)];
+            if *seen {
+                return Err(fail("given twice".into()));
+            }
+            *seen = true;
             let slot = if this {
                 &mut links[from].this_level
             } else {
                 &mut links[from].next_level
             };
-            if slot.is_some() {
-                return Err(fail("given twice".into()));
-            }
             *slot = target;
+        }
+        for (g, seen) in grids.iter().zip(&given) {
+            for (name, ok) in ["NextGridThisLevel", "NextGridNextLevel"].iter().zip(seen) {
+                if !ok {
+                    return Err(Fail {
+                        line: g.line,
+                        what: format!(
+                            "grid {}: no `Pointer: Grid[{}]->{name}` line; Enzo writes both \
+                             pointers of every grid",
+                            g.id, g.id
+                        ),
+                    });
+                }
+            }
         }
         Ok(HierarchyFile {
             grids,

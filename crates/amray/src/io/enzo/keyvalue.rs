@@ -4,14 +4,14 @@
 //! where it is; numbers are parsed only when asked for, with the count checked, so that
 //! a value can never size an allocation by itself.
 
-use crate::io::plotfile::{Fail, quote};
+use crate::io::text::{Fail, quote};
 
 /// One `key = value` line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) struct Entry<'a> {
     /// The key, trimmed (`TopGridDimensions`, `Pointer: Grid[3]->NextGridThisLevel`).
     pub key: &'a str,
-    /// The value, trimmed; never empty.
+    /// The value, trimmed; empty for `Key =`, which every parser of a value refuses.
     pub value: Value<'a>,
 }
 
@@ -29,9 +29,11 @@ pub(super) struct Value<'a> {
 pub(super) enum Line<'a> {
     /// Nothing but whitespace or a comment: Enzo separates grid blocks with these.
     Blank,
-    /// An entry.
+    /// An entry, possibly with an empty value: a key written without its value is
+    /// kept, so that the key's parser reports it at its line instead of it being
+    /// taken for absent.
     Entry(Entry<'a>),
-    /// Text without `=`, or with nothing after it.
+    /// Text without `=`, or with nothing before it.
     Other(&'a str),
 }
 
@@ -42,7 +44,7 @@ pub(super) fn parse_line(line: usize, text: &str) -> Line<'_> {
         return Line::Blank;
     }
     match body.split_once('=') {
-        Some((k, v)) if !k.trim().is_empty() && !v.trim().is_empty() => Line::Entry(Entry {
+        Some((k, v)) if !k.trim().is_empty() => Line::Entry(Entry {
             key: k.trim(),
             value: Value {
                 line,
@@ -131,7 +133,12 @@ mod tests {
         assert_eq!(parse_line(1, "   "), Line::Blank);
         assert_eq!(parse_line(1, "#TimeUnits = 3"), Line::Blank);
         assert_eq!(parse_line(1, "Grid"), Line::Other("Grid"));
-        assert_eq!(parse_line(1, "Key ="), Line::Other("Key ="));
+        assert_eq!(parse_line(1, "= 3"), Line::Other("= 3"));
+        let Line::Entry(e) = parse_line(2, "NumberOfBaryonFields =  ") else {
+            panic!("a key without a value is an entry");
+        };
+        assert_eq!(e.value, Value { line: 2, text: "" });
+        assert!(e.value.int("NumberOfBaryonFields").is_err());
         let Line::Entry(e) = parse_line(7, "Pointer: Grid[1]->NextGridThisLevel = 0 # x") else {
             panic!("not an entry");
         };

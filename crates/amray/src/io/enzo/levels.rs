@@ -193,7 +193,8 @@ mod tests {
         format!(
             "Grid = {id}\nGridRank = 3\nGridDimension = 14 14 14\n\
              GridStartIndex = 3 3 3\nGridEndIndex = 10 10 10\nGridLeftEdge = {left} {left} {left}\n\
-             GridRightEdge = {right} {right} {right}\nBaryonFileName = a.cpu0000\n\
+             GridRightEdge = {right} {right} {right}\nNumberOfBaryonFields = 1\n\
+             BaryonFileName = a.cpu0000\n\
              Pointer: Grid[{id}]->NextGridThisLevel = {this}\n\
              Pointer: Grid[{id}]->NextGridNextLevel = {next}\n\n"
         )

@@ -21,7 +21,7 @@
 //! hierarchy contradicts — wrapped in `InPatch` naming the Enzo grid whenever one grid
 //! is concerned. Every number read is bounded before it sizes anything.
 
-mod hdf5;
+mod grid_data;
 mod hierarchy_file;
 mod keyvalue;
 mod levels;
@@ -32,20 +32,24 @@ pub mod temperature;
 
 use std::path::{Path, PathBuf};
 
+use crate::Result;
+use crate::io::{Dataset, Format, Reader, file};
+
 pub use params::{Cosmology, Units};
 pub use reader::{DerivedField, EnzoOptions, EnzoOutput, read, read_with};
 pub use temperature::DEFAULT_MU;
 
 /// The parameter file of the Enzo output at `path`, if it is one: the parameter file
 /// itself, its `.hierarchy` file, or the directory holding them (`DD0003/` holds
-/// `DD0003`, or else a single `X` beside an `X.hierarchy`).
+/// `DD0003`, or else a single `X` beside an `X.hierarchy`). Only names and file types
+/// are looked at: a parameter file that is a FIFO is found here and refused when read.
 pub fn parameter_file_for(path: &Path) -> Option<PathBuf> {
     let has_hierarchy = |p: &Path| {
         let mut h = p.as_os_str().to_owned();
         h.push(".hierarchy");
-        p.is_file() && Path::new(&h).is_file()
+        file::is_entry(p) && file::is_entry(Path::new(&h))
     };
-    if path.is_file() {
+    if file::is_entry(path) {
         if has_hierarchy(path) {
             return Some(path.to_path_buf());
         }
@@ -72,5 +76,34 @@ pub fn parameter_file_for(path: &Path) -> Option<PathBuf> {
     match (found.next(), found.next()) {
         (Some(p), None) => Some(p),
         _ => None,
+    }
+}
+
+/// The Enzo [`Reader`]: a parameter file with its `.hierarchy` beside it.
+pub struct EnzoReader;
+
+impl Reader for EnzoReader {
+    fn name(&self) -> &'static str {
+        "Enzo (packed HDF5)"
+    }
+
+    fn expects(&self) -> &'static str {
+        "a parameter file with its .hierarchy beside it, or their directory"
+    }
+
+    fn detect(&self, path: &Path) -> Option<PathBuf> {
+        parameter_file_for(path)
+    }
+
+    fn open(&self, path: &Path) -> Result<Dataset> {
+        let out = read_with(path, &EnzoOptions::default())?;
+        let mut notes: Vec<String> = out.derived.iter().map(|d| d.how.clone()).collect();
+        notes.extend(out.notes);
+        Ok(Dataset {
+            notes,
+            redshift: out.redshift,
+            cosmology: out.cosmology,
+            ..Dataset::new(Format::Enzo, out.hierarchy)
+        })
     }
 }

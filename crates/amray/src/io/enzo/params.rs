@@ -9,13 +9,13 @@ use std::path::Path;
 
 use super::keyvalue::{Line, Value, parse_line};
 use crate::Result;
-use crate::io::plotfile::Fail;
+use crate::io::text::Fail;
 
 /// Largest `TopGridDimensions` per axis accepted (Enzo stores indices in `int`).
 pub(super) const MAX_DIM: i64 = i32::MAX as i64;
 /// More `DataLabel` entries than this are refused: Enzo's `MAX_NUMBER_OF_BARYON_FIELDS`
 /// is a few dozen.
-const MAX_LABELS: usize = 1024;
+pub(super) const MAX_LABELS: usize = 1024;
 
 /// CGS values of Enzo's code units. In a non-cosmological run each is 1 when the file
 /// does not give it, as in Enzo's own `GetUnits`, and velocity is length over time; in a
@@ -113,6 +113,8 @@ pub(super) struct Parameters {
     /// The cosmology of a comoving run whose file gives every one of [`COSMOLOGY_KEYS`]
     /// (`None` for other runs: their units do not follow from it).
     pub cosmology: Option<Cosmology>,
+    /// `CosmologyOmegaLambdaNow`, where given.
+    pub omega_lambda: Option<f64>,
     /// `OutputTemperature`: a `Temperature` dataset was written beside the baryon fields.
     pub output_temperature: bool,
     /// `WriteGhostZones`: datasets hold the ghost zones too.
@@ -145,6 +147,9 @@ impl Parameters {
                     e.value
                         .fail(format!("{}: index must be below {MAX_LABELS}", e.key))
                 })?;
+                if e.value.word().is_empty() {
+                    return Err(e.value.fail(format!("{} has no value", e.key)));
+                }
                 labels.push((n, e.value));
             } else {
                 map.insert(e.key, e.value);
@@ -215,6 +220,19 @@ impl Parameters {
                 length.is_some() && time_units.is_some(),
             ),
         };
+        // A time or Omega_Lambda of NaN or infinity would pass silently into every
+        // consumer; nothing checks them later.
+        let finite = |v: Value, key: &str| -> std::result::Result<f64, Fail> {
+            let x = v.float(key)?;
+            if !x.is_finite() {
+                return Err(v.fail(format!("{key} is {x}: it must be a finite number")));
+            }
+            Ok(x)
+        };
+        let time = finite(need("InitialTime")?, "InitialTime")?;
+        let omega_lambda = get("CosmologyOmegaLambdaNow")
+            .map(|v| finite(v, "CosmologyOmegaLambdaNow"))
+            .transpose()?;
         labels.sort_by_key(|(n, _)| *n);
         for (k, (n, v)) in labels.iter().enumerate() {
             if *n != k {
@@ -227,7 +245,7 @@ impl Parameters {
             top_dims,
             left,
             right,
-            time: need("InitialTime")?.float("InitialTime")?,
+            time,
             gamma: opt_float("Gamma")?,
             mu: opt_float("Mu")?,
             hydro_method: get("HydroMethod")
@@ -236,6 +254,7 @@ impl Parameters {
             dual_energy: flag("DualEnergyFormalism")?,
             comoving,
             cosmology,
+            omega_lambda,
             output_temperature: flag("OutputTemperature")?,
             write_ghost_zones: flag("WriteGhostZones")?,
             units,
@@ -246,7 +265,7 @@ impl Parameters {
 
     /// Read and parse the parameter file at `path`.
     pub fn read(path: &Path) -> Result<Parameters> {
-        let text = crate::io::plotfile::read_text(path)?;
+        let text = crate::io::text::read_text(path)?;
         Parameters::parse(&text).map_err(|f| f.at(path))
     }
 }

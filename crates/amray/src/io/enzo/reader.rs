@@ -6,14 +6,15 @@
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-use super::hdf5::{self, GridData};
+use super::grid_data::GridData;
 use super::hierarchy_file::HierarchyFile;
 use super::levels;
 use super::params::Parameters;
 use super::source::{EnzoSource, FieldKind, GridLoc};
 use super::temperature::Recipe;
 use crate::hierarchy::MAX_PATCH_SAMPLES;
-use crate::io::plotfile::read_text;
+use crate::io::hdf5;
+use crate::io::{file, text::read_text};
 use crate::{Centering, Error, Geometry, Hierarchy, HierarchyDesc, IBox, Result};
 
 /// Choices the user can make when opening an Enzo output.
@@ -45,6 +46,8 @@ pub struct EnzoOutput {
     pub notes: Vec<String>,
     /// A comoving run's redshift (`CosmologyCurrentRedshift`).
     pub redshift: Option<f64>,
+    /// A comoving run's cosmology.
+    pub cosmology: Option<crate::io::Cosmology>,
 }
 
 impl EnzoOutput {
@@ -67,14 +70,9 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
     let mut h_name = param_path.clone().into_os_string();
     h_name.push(".hierarchy");
     let h_path = PathBuf::from(h_name);
-    if !h_path.is_file() {
-        let what = format!(
-            "missing: the parameter file {} needs it",
-            param_path.display()
-        );
-        let e = std::io::Error::new(std::io::ErrorKind::NotFound, what);
-        return Err(Error::io(&h_path, e));
-    }
+    file::required(&h_path, || {
+        format!("the parameter file {} needs it", param_path.display())
+    })?;
     let text = read_text(&h_path)?;
     let hf = HierarchyFile::parse(&text).map_err(|f| f.at(&h_path))?;
     let layout = levels::layout(&hf, &p, &h_path)?;
@@ -89,7 +87,7 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
                 level: l,
                 patch,
                 name: format!("Enzo grid {}", hf.grids[g].id),
-                source: Box::new(e),
+                cause: Box::new(e),
             })?;
             locs.push(loc);
         }
@@ -101,10 +99,10 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
         level: 0,
         patch: 0,
         name: format!("Enzo grid {}", root.id),
-        source: Box::new(e),
+        cause: Box::new(e),
     };
     let file = hdf5::open(&root.data.file).map_err(in_root)?;
-    let mut names = hdf5::field_names(&file, &root.data.file, &root.data.group).map_err(in_root)?;
+    let mut names = hdf5::datasets_3d(&file, &root.data.file, &root.data.group).map_err(in_root)?;
     // The parameter file's order (DataLabel) first, then what else the grid holds
     // (Temperature and other extra outputs), as the file lists them.
     names.sort_by_key(|n| p.labels.iter().position(|l| l == n).unwrap_or(usize::MAX));
@@ -163,6 +161,12 @@ pub fn read_with(path: &Path, options: &EnzoOptions) -> Result<EnzoOutput> {
         derived,
         notes,
         redshift: p.cosmology.map(|c| c.current_redshift),
+        cosmology: p.cosmology.map(|c| crate::io::Cosmology {
+            hubble: c.hubble,
+            omega_matter: c.omega_matter,
+            omega_lambda: p.omega_lambda,
+            comoving_box: Some(c.box_size),
+        }),
     })
 }
 
@@ -184,19 +188,21 @@ fn grid_loc(
     // Enzo writes the name as the run saw it (`./DD0003/DD0003.cpu0000`, or bare);
     // the file is beside the parameter file wherever the output was moved, as yt
     // assumes too. Taking the last component also keeps reads inside the output.
-    let base = Path::new(name).file_name().unwrap_or_default();
+    let Some(base) = Path::new(name).file_name() else {
+        return Err(Error::Parse {
+            path: h_path.to_path_buf(),
+            line: *line,
+            what: format!("grid {}: BaryonFileName {name:?} names no file", e.id),
+        });
+    };
     let file = dir.join(base);
-    if !file.is_file() {
-        let what = format!(
-            "missing: {} (line {line}) names it as BaryonFileName of grid {}",
+    file::required(&file, || {
+        format!(
+            "{} (line {line}) names it as BaryonFileName of grid {}",
             h_path.display(),
             e.id
-        );
-        return Err(Error::io(
-            &file,
-            std::io::Error::new(std::io::ErrorKind::NotFound, what),
-        ));
-    }
+        )
+    })?;
     let stored = IBox::new([0; 3], e.dimension);
     if stored.num_cells().is_none_or(|n| n > MAX_PATCH_SAMPLES) {
         return Err(Error::BoxTooLarge {

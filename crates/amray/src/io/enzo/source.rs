@@ -9,8 +9,9 @@ use std::sync::{Arc, Mutex};
 
 use hdf5_reader::Hdf5File;
 
-use super::hdf5::{self, GridData};
+use super::grid_data::GridData;
 use super::temperature::Recipe;
+use crate::io::hdf5;
 use crate::{Error, FieldArray, FieldSource, Result};
 
 /// Open files kept at once: well under the usual limit of 1024 descriptors.
@@ -109,7 +110,7 @@ impl FieldSource for EnzoSource {
             level,
             patch,
             name: format!("Enzo grid {}", loc.id),
-            source: Box::new(e),
+            cause: Box::new(e),
         })
     }
 }

@@ -84,7 +84,7 @@ impl PlotHeader {
                 "the plotfile is {dim}-dimensional: only 3-D plotfiles are supported"
             )));
         }
-        let time = s.float("the time")?;
+        let time = s.finite("the time")?;
         let nlevels = s.int_in("the finest level", 0..=MAX_LEVELS - 1)? as usize + 1;
         let prob_lo = floats3(&mut s, "prob_lo")?;
         let prob_hi = floats3(&mut s, "prob_hi")?;
@@ -195,7 +195,7 @@ fn level(s: &mut Scanner, l: usize) -> Scan<LevelHeader> {
         )));
     }
     let ngrids = s.int_in("the grid count", 0..=MAX_GRIDS)?;
-    s.float("the level's time")?;
+    s.finite("the level's time")?;
     s.int("the level's step count")?;
     let mut grids = Vec::new();
     for _ in 0..ngrids {

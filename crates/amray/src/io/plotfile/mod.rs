@@ -33,13 +33,36 @@ mod scan;
 mod source;
 mod writer;
 
+use std::path::{Path, PathBuf};
+
+use crate::Result;
+use crate::io::{Dataset, Format, Reader, file};
+
 pub use reader::read;
-// Shared with the other readers: bounded text reading, parse failures, raw-real decoding
-// and ghost-cell cutting are the same whatever the format.
+// Shared with the other readers: raw-real decoding is the same whatever the format.
 pub(in crate::io) use real_format::RealFormat;
-pub(in crate::io) use scan::{Fail, quote, read_text};
-pub(in crate::io) use source::cut;
 pub use writer::{Precision, write};
+
+/// The plotfile [`Reader`]: a directory with a `Header` in it.
+pub struct PlotfileReader;
+
+impl Reader for PlotfileReader {
+    fn name(&self) -> &'static str {
+        "AMReX plotfile"
+    }
+
+    fn expects(&self) -> &'static str {
+        "a directory with a Header file"
+    }
+
+    fn detect(&self, path: &Path) -> Option<PathBuf> {
+        (path.is_dir() && file::is_entry(&path.join("Header"))).then(|| path.to_path_buf())
+    }
+
+    fn open(&self, path: &Path) -> Result<Dataset> {
+        Ok(Dataset::new(Format::Plotfile, read(path)?))
+    }
+}
 
 /// Entry points for fuzzing the text parsers. Not part of the API.
 #[doc(hidden)]

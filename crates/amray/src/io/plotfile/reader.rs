@@ -7,9 +7,10 @@ use std::sync::Arc;
 
 use super::cell_header::CellHeader;
 use super::header::{LevelHeader, PlotHeader};
-use super::scan::{format_box, read_text};
+use super::scan::format_box;
 use super::source::{FabLoc, PlotfileSource};
 use crate::hierarchy::MAX_PATCH_SAMPLES;
+use crate::io::{file, text::read_text};
 use crate::{Centering, Error, Geometry, Hierarchy, HierarchyDesc, IBox, Result};
 
 /// Read the plotfile directory at `dir`; see the [module docs](super).
@@ -60,14 +61,12 @@ fn read_level(
     level: &LevelHeader,
 ) -> Result<Vec<FabLoc>> {
     let cell_h = dir.join(format!("{}_H", level.cell_path));
-    if !cell_h.is_file() {
-        let what = format!(
-            "missing: the Header (line {}) names {} for level {l}",
+    file::required(&cell_h, || {
+        format!(
+            "the Header (line {}) names {} for level {l}",
             level.line, level.cell_path
-        );
-        let e = std::io::Error::new(std::io::ErrorKind::NotFound, what);
-        return Err(Error::io(&cell_h, e));
-    }
+        )
+    })?;
     let text = read_text(&cell_h)?;
     let c = CellHeader::parse(&text).map_err(|f| f.at(&cell_h))?;
     let mismatch = |what: String| Error::Inconsistent {

@@ -7,14 +7,9 @@
 //! tokens, and `(`, `)` and `,` are tokens of their own. Only the version line and the
 //! field names are read as whole lines.
 
-use std::io::Read;
-use std::path::Path;
+use crate::IBox;
+pub(in crate::io) use crate::io::text::{Fail, quote};
 
-use crate::{Error, IBox, Result};
-
-/// Largest text header read into memory (a `Cell_H` of 10^6 patches with a dozen
-/// fields is about 100 MB).
-pub(super) const MAX_TEXT_BYTES: u64 = 512 << 20;
 /// Longest line accepted in a text header (the min/max line of a `Cell_H` with 4096
 /// fields is about 100 KB).
 pub(super) const MAX_LINE_BYTES: usize = 1 << 20;
@@ -23,61 +18,8 @@ const MAX_TOKEN_BYTES: usize = 256;
 /// Box corners must fit AMReX's `int`, which keeps refined corners far from i64 overflow.
 const MAX_CORNER: i64 = i32::MAX as i64;
 
-/// A parse failure before it is tied to a file: the 1-based line and what was wrong.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(in crate::io) struct Fail {
-    /// 1-based line number.
-    pub line: usize,
-    /// What was expected and what was found.
-    pub what: String,
-}
-
-impl Fail {
-    /// The typed error for this failure in the header file `path`.
-    pub fn at(self, path: &Path) -> Error {
-        Error::Parse {
-            path: path.to_path_buf(),
-            line: self.line,
-            what: self.what,
-        }
-    }
-}
-
 /// Result of a scanning step.
 pub(super) type Scan<T> = std::result::Result<T, Fail>;
-
-/// Read the text header at `path` (at most [`MAX_TEXT_BYTES`], UTF-8).
-pub(in crate::io) fn read_text(path: &Path) -> Result<String> {
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_TEXT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(path, e))?;
-    if bytes.len() as u64 > MAX_TEXT_BYTES {
-        return Err(Error::format(
-            path,
-            format!("text header is larger than the limit of {MAX_TEXT_BYTES} bytes"),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let good = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        Fail {
-            line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
-            what: "not UTF-8 text: a header of a plotfile or Enzo output is plain ASCII".into(),
-        }
-        .at(path)
-    })
-}
-
-/// Shorten text quoted in an error message so that a binary blob stays readable.
-pub(in crate::io) fn quote(s: &str) -> String {
-    let short: String = s.chars().take(40).collect();
-    if short.len() < s.len() {
-        format!("{short:?}...")
-    } else {
-        format!("{short:?}")
-    }
-}
 
 /// A cursor over header text that knows its line number.
 pub(super) struct Scanner<'a> {
@@ -243,6 +185,15 @@ impl<'a> Scanner<'a> {
             .map_err(|_| self.fail(format!("expected {what} (a number), found {}", quote(t))))
     }
 
+    /// A number that must be finite (a time, which nothing downstream can check).
+    pub fn finite(&mut self, what: &str) -> Scan<f64> {
+        let v = self.float(what)?;
+        if !v.is_finite() {
+            return Err(self.fail(format!("{what} is {v}: it must be a finite number")));
+        }
+        Ok(v)
+    }
+
     /// The whole next line, trimmed. What is left of the current line must be blank:
     /// a name is never read from the tail of another item's line.
     pub fn next_line(&mut self, what: &str) -> Scan<&'a str> {
@@ -395,6 +346,11 @@ mod tests {
         assert_eq!(s.float("c").unwrap(), f64::NEG_INFINITY);
         assert_eq!(s.float("d").unwrap(), 1.0);
         assert!(s.float("e").is_err());
+        let mut s = Scanner::new("0.5\nnan inf").unwrap();
+        assert_eq!(s.finite("the time").unwrap(), 0.5);
+        let e = s.finite("the time").unwrap_err();
+        assert!(e.line == 2 && e.what.contains("the time is NaN"), "{e:?}");
+        assert!(s.finite("the time").is_err());
     }
 
     #[test]

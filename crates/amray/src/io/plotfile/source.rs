@@ -3,13 +3,13 @@
 //! `Cell_H`, check that the file holds the whole FAB, then seek to the component and
 //! read only its bytes. Ghost cells, when stored, are cut away here.
 
-use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::PathBuf;
 
 use super::cell_header::Layout;
 use super::fab;
 use super::scan::format_box;
+use crate::io::ghost::cut;
 use crate::{Error, FieldArray, FieldSource, IBox, Result};
 
 /// Where one patch's FAB is and what it must look like.
@@ -63,7 +63,7 @@ impl FabLoc {
                 format!("no component {field}: the FAB has {}", self.ncomp),
             ));
         }
-        let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let mut file = crate::io::file::open(path)?;
         let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
         let (format, data_start) = match self.layout {
             Layout::Raw(format) => (format, self.offset),
@@ -91,7 +91,9 @@ impl FabLoc {
         let mut raw = vec![0u8; comp_bytes as usize];
         file.read_exact(&mut raw).map_err(|e| Error::io(path, e))?;
         if self.stored != self.valid {
-            raw = cut(&raw, &self.stored, &self.valid, format.bytes);
+            // `stored` is `valid` grown by the ghost cells, and `raw` is all of it.
+            raw = cut(&raw, &self.stored, &self.valid, format.bytes)
+                .ok_or_else(|| Error::format(path, "the stored box does not hold the valid box"))?;
         }
         Ok(format.decode(&raw))
     }
@@ -122,38 +124,5 @@ impl FabLoc {
             )));
         }
         Ok(())
-    }
-}
-
-/// The bytes of the cells of `inner` out of values stored for `outer` (x fastest).
-pub(in crate::io) fn cut(raw: &[u8], outer: &IBox, inner: &IBox, bytes: usize) -> Vec<u8> {
-    let [nx, ny, _] = outer.size().map(|v| v as usize);
-    let [ix, _, _] = inner.size().map(|v| v as usize);
-    let row = ix * bytes;
-    let mut out = Vec::with_capacity(inner.num_cells().unwrap_or(0) as usize * bytes);
-    for k in inner.lo[2]..inner.hi[2] {
-        for j in inner.lo[1]..inner.hi[1] {
-            let i0 = (inner.lo[0] - outer.lo[0]) as usize;
-            let j0 = (j - outer.lo[1]) as usize;
-            let k0 = (k - outer.lo[2]) as usize;
-            let start = (i0 + nx * (j0 + ny * k0)) * bytes;
-            out.extend_from_slice(&raw[start..start + row]);
-        }
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cut_keeps_the_inner_cells_in_order() {
-        let outer = IBox::new([0; 3], [4, 3, 3]);
-        let inner = IBox::new([1; 3], [3, 2, 2]);
-        let raw: Vec<u8> = (0..36).collect();
-        assert_eq!(cut(&raw, &outer, &inner, 1), [17, 18]);
-        let wide: Vec<u8> = (0..36u16).flat_map(|v| v.to_le_bytes()).collect();
-        assert_eq!(cut(&wide, &outer, &inner, 2), [17, 0, 18, 0]);
     }
 }
