@@ -48,15 +48,15 @@ fn every_corruption_is_its_own_typed_error_naming_grid_and_file() {
             "{kind:?}: {msg}"
         );
         let inner = match &e {
-            Error::InPatch { name, source, .. } => {
+            Error::InPatch { name, cause, .. } => {
                 assert_eq!(*name, format!("Enzo grid {}", kind.grid()), "{kind:?}");
-                &**source
+                &**cause
             }
             other => other,
         };
         let ok = match kind {
-            Broken::MissingCpuFile => matches!(inner, Error::Io { path, source }
-                if path.ends_with("DD0000.cpu0007") && source.kind() == std::io::ErrorKind::NotFound),
+            Broken::MissingCpuFile => matches!(inner, Error::Io { path, cause }
+                if path.ends_with("DD0000.cpu0007") && cause.kind() == std::io::ErrorKind::NotFound),
             Broken::WrongShape => matches!(inner, Error::Inconsistent { path, other, .. }
                 if path.ends_with("DD0000.cpu0000") && other.ends_with("DD0000.hierarchy")),
             Broken::TruncatedRootFile => matches!(inner, Error::Truncated { path, len, needed, .. }
@@ -68,10 +68,55 @@ fn every_corruption_is_its_own_typed_error_naming_grid_and_file() {
             Broken::DanglingPointer => matches!(inner, Error::Parse { what, .. }
                 if what.contains("grid 9")),
             Broken::HugeGrid => matches!(inner, Error::BoxTooLarge { .. }),
+            Broken::NoBaryonFields
+            | Broken::NegativeBaryonFields
+            | Broken::ZeroBaryonFields
+            | Broken::EmptyBaryonFields => matches!(inner, Error::Parse { line, what, .. }
+                if *line == expected_line(&dir, kind) && what.contains("NumberOfBaryonFields")),
+            Broken::MissingPointer => matches!(inner, Error::Parse { line, what, .. }
+                if *line == expected_line(&dir, kind) && what.contains("NextGridNextLevel")),
+            Broken::EmptyPointer => matches!(inner, Error::Parse { line, what, .. }
+                if *line == expected_line(&dir, kind) && what.contains("NextGridThisLevel")),
         };
         assert!(ok, "{kind:?}: unexpected error {inner:?}");
         println!("{kind:?}: {msg}");
     }
+}
+
+/// The 1-based line of the broken hierarchy of `kind` (built in `dir`) that the error
+/// must name: the first that starts as [`Broken::line_start`] says, from grid 2 on.
+fn expected_line(dir: &Path, kind: Broken) -> usize {
+    let text = std::fs::read_to_string(dir.join(kind.broken_file())).unwrap();
+    let start = kind.line_start().unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let grid = lines.iter().position(|l| l.trim() == "Grid = 2").unwrap();
+    grid + 1
+        + lines[grid..]
+            .iter()
+            .position(|l| l.starts_with(start))
+            .unwrap()
+}
+
+/// `InitialTime = nan` (as C's printf writes NaN) is refused at its line.
+#[test]
+fn a_time_of_nan_is_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = copy_two_level(tmp.path(), "nan_time");
+    let param = dir.join("DD0000");
+    let text = std::fs::read_to_string(&param).unwrap();
+    let line = 1 + text
+        .lines()
+        .position(|l| l.starts_with("InitialTime"))
+        .unwrap();
+    let broken = text.replace("InitialTime         = 0\n", "InitialTime         = nan\n");
+    assert_ne!(broken, text);
+    std::fs::write(&param, broken).unwrap();
+    let e = enzo::read(&dir).unwrap_err();
+    assert!(
+        matches!(&e, Error::Parse { path, line: l, what }
+            if path == &param && *l == line && what.contains("InitialTime is NaN")),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -171,10 +216,10 @@ fn a_dataset_of_the_wrong_shape_is_inconsistent() {
     h.read_field(1, 0, "Temperature").unwrap();
     let e = h.read_field(1, 0, "Density").unwrap_err();
     let msg = e.to_string();
-    let Error::InPatch { source, .. } = &e else {
+    let Error::InPatch { cause, .. } = &e else {
         panic!("{e}")
     };
-    assert!(matches!(**source, Error::Inconsistent { .. }), "{e}");
+    assert!(matches!(**cause, Error::Inconsistent { .. }), "{e}");
     assert!(
         msg.contains("/Grid00000002/Density") && msg.contains("[16, 32, 8]"),
         "{msg}"

@@ -75,7 +75,7 @@ fn non_numeric_header_field() {
 fn missing_level_directory() {
     check(
         Broken::MissingLevelDir,
-        |e| matches!(e, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
+        |e| matches!(e, Error::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound),
         &["missing", "level 1", "Level_1/Cell"],
     );
 }
@@ -113,6 +113,15 @@ fn weird_byte_order() {
         Broken::WeirdByteOrder,
         |e| matches!(e, Error::Format { .. }),
         &["byte order [2, 1, 4, 3]"],
+    );
+}
+
+#[test]
+fn a_time_of_nan() {
+    check(
+        Broken::NanTime,
+        |e| matches!(e, Error::Parse { line: 6, .. }),
+        &["the time is NaN", "finite"],
     );
 }
 

@@ -15,6 +15,12 @@
 //! | `NonNumericValue` | two_level | grid 2's `GridLeftEdge` holds `quarter` | `Parse` at its line |
 //! | `DanglingPointer` | three_level | grid 2's `NextGridThisLevel` names grid 9 | `Parse` |
 //! | `HugeGrid` | two_level | grid 2's `GridDimension` is 2^30 per axis | `InPatch` > `BoxTooLarge` |
+//! | `NoBaryonFields` | two_level | grid 2 has no `NumberOfBaryonFields` line | `Parse` at `Grid = 2` |
+//! | `NegativeBaryonFields` | two_level | grid 2's `NumberOfBaryonFields` is -1 | `Parse` at its line |
+//! | `ZeroBaryonFields` | two_level | grid 2's `NumberOfBaryonFields` is 0 | `Parse` at its line |
+//! | `EmptyBaryonFields` | two_level | grid 2's `NumberOfBaryonFields` has no value | `Parse` at its line |
+//! | `MissingPointer` | three_level | grid 2 has no `NextGridNextLevel` pointer | `Parse` at `Grid = 2` |
+//! | `EmptyPointer` | three_level | grid 2's `NextGridThisLevel` has no value | `Parse` at its line |
 #![allow(dead_code)]
 
 use std::fs;
@@ -37,11 +43,23 @@ pub enum Broken {
     DanglingPointer,
     /// A grid's dimension is far too large to allocate.
     HugeGrid,
+    /// A grid's block lacks `NumberOfBaryonFields`.
+    NoBaryonFields,
+    /// A grid's `NumberOfBaryonFields` is negative.
+    NegativeBaryonFields,
+    /// A grid's `NumberOfBaryonFields` is 0.
+    ZeroBaryonFields,
+    /// A grid's `NumberOfBaryonFields` line has no value.
+    EmptyBaryonFields,
+    /// A grid lacks its `NextGridNextLevel` pointer line.
+    MissingPointer,
+    /// A grid's `NextGridThisLevel` pointer line has no value.
+    EmptyPointer,
 }
 
 impl Broken {
     /// Every kind.
-    pub const ALL: [Broken; 7] = [
+    pub const ALL: [Broken; 13] = [
         Broken::MissingCpuFile,
         Broken::WrongShape,
         Broken::TruncatedRootFile,
@@ -49,12 +67,21 @@ impl Broken {
         Broken::NonNumericValue,
         Broken::DanglingPointer,
         Broken::HugeGrid,
+        Broken::NoBaryonFields,
+        Broken::NegativeBaryonFields,
+        Broken::ZeroBaryonFields,
+        Broken::EmptyBaryonFields,
+        Broken::MissingPointer,
+        Broken::EmptyPointer,
     ];
 
     /// The fixture output it starts from, relative to `tests/data/enzo`.
     pub fn fixture(self) -> &'static str {
         match self {
-            Broken::TruncatedLaterFile | Broken::DanglingPointer => "three_level/DD0003",
+            Broken::TruncatedLaterFile
+            | Broken::DanglingPointer
+            | Broken::MissingPointer
+            | Broken::EmptyPointer => "three_level/DD0003",
             _ => "two_level/DD0000",
         }
     }
@@ -65,8 +92,15 @@ impl Broken {
             Broken::MissingCpuFile => "DD0000.cpu0007",
             Broken::WrongShape | Broken::TruncatedRootFile => "DD0000.cpu0000",
             Broken::TruncatedLaterFile => "DD0003.cpu0001",
-            Broken::NonNumericValue | Broken::HugeGrid => "DD0000.hierarchy",
-            Broken::DanglingPointer => "DD0003.hierarchy",
+            Broken::NonNumericValue
+            | Broken::HugeGrid
+            | Broken::NoBaryonFields
+            | Broken::NegativeBaryonFields
+            | Broken::ZeroBaryonFields
+            | Broken::EmptyBaryonFields => "DD0000.hierarchy",
+            Broken::DanglingPointer | Broken::MissingPointer | Broken::EmptyPointer => {
+                "DD0003.hierarchy"
+            }
         }
     }
 
@@ -76,6 +110,19 @@ impl Broken {
             Broken::TruncatedRootFile => 1,
             Broken::TruncatedLaterFile => 3,
             _ => 2,
+        }
+    }
+
+    /// For a broken hierarchy line: how the line the error must point at starts (the
+    /// grid's `Grid = 2` line where a line is missing), searched from grid 2's block on.
+    pub fn line_start(self) -> Option<&'static str> {
+        match self {
+            Broken::NoBaryonFields | Broken::MissingPointer => Some("Grid = 2"),
+            Broken::NegativeBaryonFields | Broken::ZeroBaryonFields | Broken::EmptyBaryonFields => {
+                Some("NumberOfBaryonFields")
+            }
+            Broken::EmptyPointer => Some("Pointer: Grid[2]->NextGridThisLevel"),
+            _ => None,
         }
     }
 
@@ -129,6 +176,24 @@ impl Broken {
                     "GridDimension     = 1073741824 1073741824 1073741824",
                 )
             }),
+            Broken::NoBaryonFields => rewrite_grid(&hierarchy, 2, |l| {
+                (!l.starts_with("NumberOfBaryonFields")).then(|| l.to_string())
+            }),
+            Broken::NegativeBaryonFields => edit_grid(&hierarchy, 2, |l| {
+                l.replace("NumberOfBaryonFields = 1", "NumberOfBaryonFields = -1")
+            }),
+            Broken::ZeroBaryonFields => edit_grid(&hierarchy, 2, |l| {
+                l.replace("NumberOfBaryonFields = 1", "NumberOfBaryonFields = 0")
+            }),
+            Broken::EmptyBaryonFields => edit_grid(&hierarchy, 2, |l| {
+                l.replace("NumberOfBaryonFields = 1", "NumberOfBaryonFields = ")
+            }),
+            Broken::MissingPointer => rewrite_grid(&hierarchy, 2, |l| {
+                (!l.starts_with("Pointer: Grid[2]->NextGridNextLevel")).then(|| l.to_string())
+            }),
+            Broken::EmptyPointer => edit_grid(&hierarchy, 2, |l| {
+                l.replace("NextGridThisLevel = 3", "NextGridThisLevel =")
+            }),
         }
         dir
     }
@@ -137,6 +202,11 @@ impl Broken {
 /// Apply `f` to the lines of grid `id`'s block (from `Grid = id` to the next blank
 /// line), asserting that it changed something.
 fn edit_grid(path: &Path, id: u64, f: impl Fn(&str) -> String) {
+    rewrite_grid(path, id, |l| Some(f(l)));
+}
+
+/// As [`edit_grid`], where `f` returning `None` removes the line.
+fn rewrite_grid(path: &Path, id: u64, f: impl Fn(&str) -> Option<String>) {
     let text = fs::read_to_string(path).unwrap();
     let mut out = String::new();
     let mut inside = false;
@@ -149,13 +219,15 @@ fn edit_grid(path: &Path, id: u64, f: impl Fn(&str) -> String) {
         }
         let line = if inside || line.contains(&format!("Grid[{id}]")) {
             let new = f(line);
-            changed |= new != line;
+            changed |= new.as_deref() != Some(line);
             new
         } else {
-            line.to_string()
+            Some(line.to_string())
         };
-        out.push_str(&line);
-        out.push('\n');
+        if let Some(line) = line {
+            out.push_str(&line);
+            out.push('\n');
+        }
     }
     assert!(changed, "{}: nothing to edit in grid {id}", path.display());
     fs::write(path, out).unwrap();

@@ -16,6 +16,7 @@
 //! | `FabBoxMismatch` | two_level_f64 | the FAB header box differs from `Cell_H` | `Inconsistent` (lazy) |
 //! | `TwoBytePerReal` | three_level | a FAB says 2 bytes per real | `Format` (lazy) |
 //! | `WeirdByteOrder` | three_level | a FAB's byte order is `(2 1 4 3)` | `Format` (lazy) |
+//! | `NanTime` | two_level_f64 | the `Header`'s time (line 6) is `nan` | `Parse` at line 6 |
 #![allow(dead_code)]
 
 use std::fs;
@@ -40,11 +41,13 @@ pub enum Broken {
     TwoBytePerReal,
     /// A FAB's byte order is neither big- nor little-endian.
     WeirdByteOrder,
+    /// The Header's time is NaN.
+    NanTime,
 }
 
 impl Broken {
     /// Every kind.
-    pub const ALL: [Broken; 8] = [
+    pub const ALL: [Broken; 9] = [
         Broken::TruncatedFab,
         Broken::WrongBoxCount,
         Broken::NonNumericHeader,
@@ -53,6 +56,7 @@ impl Broken {
         Broken::FabBoxMismatch,
         Broken::TwoBytePerReal,
         Broken::WeirdByteOrder,
+        Broken::NanTime,
     ];
 
     /// The fixture it starts from.
@@ -70,7 +74,7 @@ impl Broken {
         match self {
             Broken::TruncatedFab | Broken::FabBoxMismatch => "Level_1/Cell_D_00000",
             Broken::WrongBoxCount | Broken::HugeBox | Broken::MissingLevelDir => "Level_1/Cell_H",
-            Broken::NonNumericHeader => "Header",
+            Broken::NonNumericHeader | Broken::NanTime => "Header",
             Broken::TwoBytePerReal | Broken::WeirdByteOrder => "Level_2/Cell_D_00001",
         }
     }
@@ -132,12 +136,14 @@ impl Broken {
             ),
             Broken::TwoBytePerReal => replace(&file, b"((4, (32 8 23", b"((2, (32 8 23"),
             Broken::WeirdByteOrder => replace(&file, b"(4, (1 2 3 4))", b"(4, (2 1 4 3))"),
+            Broken::NanTime => replace(&file, b"\n3\n0.5\n", b"\n3\nnan\n"),
         }
         dir
     }
 }
 
-fn copy_dir(from: &Path, to: &Path) {
+/// Copy the directory tree at `from` to `to`.
+pub fn copy_dir(from: &Path, to: &Path) {
     fs::create_dir_all(to).unwrap();
     for entry in fs::read_dir(from).unwrap() {
         let entry = entry.unwrap();
