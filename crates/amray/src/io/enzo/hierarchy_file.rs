@@ -6,8 +6,10 @@
 //! particle summary Enzo appends) is skipped.
 //!
 //! Every number is checked here: ranks, index ranges inside the grid dimension,
-//! dimensions below [`MAX_DIM`], finite edges, pointer targets; a value that is not a
-//! number is a `Parse` error naming the line, the key and the grid.
+//! dimensions below [`MAX_DIM`], finite edges, `NumberOfBaryonFields` (given, at least
+//! 1), pointer targets, and that every grid has both pointers; a value that is not a
+//! number, or a key without a value, is a `Parse` error naming the line, the key and
+//! the grid (a missing line: the grid's `Grid = N` line).
 
 use std::collections::HashMap;
 

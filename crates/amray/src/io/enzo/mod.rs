@@ -15,8 +15,10 @@
 //!   [`EnzoOutput::derived_fields`] reports.
 //!
 //! Every problem is a typed [`Error`](crate::Error): `Parse` with the line for text
-//! that is not what Enzo writes (a non-number where a number belongs), `Format` for
-//! inconsistent geometry or undecodable HDF5, `Io` for a missing data file,
+//! that is not what Enzo writes (a non-number where a number belongs, a key without
+//! its value, a grid without `NumberOfBaryonFields` or without one of its two
+//! pointers), `Format` for inconsistent geometry or undecodable HDF5, `Io` for a
+//! missing data file, `NotRegularFile` for a FIFO or device in a file's place,
 //! `Truncated` for a short HDF5 file, `Inconsistent` for a dataset whose shape the
 //! hierarchy contradicts — wrapped in `InPatch` naming the Enzo grid whenever one grid
 //! is concerned. Every number read is bounded before it sizes anything.

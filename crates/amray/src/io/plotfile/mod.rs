@@ -18,11 +18,12 @@
 //! Everything else is refused with a typed [`Error`](crate::Error) naming the file (and,
 //! for text, the line): `Parse` for malformed text, `Inconsistent` where two files
 //! disagree (box counts, FAB boxes, grid bounds), `Format` for unsupported content
-//! (other real formats, versions, coordinate systems), `Truncated` for data files too
+//! (other real formats, versions, coordinate systems), `NotRegularFile` for a FIFO or
+//! device where a file belongs (refused unopened), `Truncated` for data files too
 //! short for their FABs, `BoxTooLarge` before any allocation for a huge box. Every
 //! count read from a file is bounded before it sizes anything.
 //!
-//! [`write`] writes VisMF version 1 with little-endian FABs, one per patch.
+//! [`write()`] writes VisMF version 1 with little-endian FABs, one per patch.
 
 mod cell_header;
 mod fab;
