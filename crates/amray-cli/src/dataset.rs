@@ -49,7 +49,7 @@ pub fn open(data: &DatasetArgs, synth: &SynthArgs) -> Result<Hierarchy> {
 
 /// Print the format a dataset was found in and the reader's notes, one line each.
 pub fn print_found(ds: &Dataset) {
-    println!("format: {}", ds.format.name());
+    println!("format: {}", ds.format_name());
     for n in &ds.notes {
         println!("note: {n}");
     }

@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use crate::image::{Exposure, Image, ToneMap};
-use crate::io::{self, Dataset, Format};
+use crate::io::{self, Dataset};
 use crate::optics::{TransferFunction, ValueSpace};
 use crate::render::CpuRenderer;
 use crate::scene::{DataSource, Provenance, Scene};
@@ -193,11 +193,8 @@ pub fn expand_outputs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
             .map_err(|e| bad(e.to_string()))?;
         let mut found = Vec::new();
         for m in &matches {
-            let key = match io::detect(m) {
-                Ok(Format::Enzo) => io::enzo::parameter_file_for(m),
-                Ok(_) => Some(m.clone()),
-                Err(_) => None,
-            };
+            // The canonical path: an Enzo output matched through its files counts once.
+            let key = io::detect_dataset(m).ok().map(|d| d.path);
             if let Some(k) = key.filter(|k| !found.contains(k) && !out.contains(k)) {
                 found.push(k);
             }

@@ -339,7 +339,7 @@ fn detect_and_open_recognise_every_way_of_naming_an_output() {
             p.display()
         );
         let ds = amray_io::open_dataset(&p).unwrap();
-        assert_eq!(ds.format.name(), "Enzo (packed HDF5)");
+        assert_eq!(ds.format_name(), "Enzo (packed HDF5)");
         assert_eq!(ds.hierarchy.num_patches(), 5);
         assert!(ds.notes.is_empty());
     }

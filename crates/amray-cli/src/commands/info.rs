@@ -111,7 +111,7 @@ fn collect(ds: &Dataset, start: std::time::Instant) -> Result<Info> {
     let g = h.geometry();
     Ok(Info {
         origin: h.origin().to_string(),
-        format: ds.format.name().to_string(),
+        format: ds.format_name().to_string(),
         notes: ds.notes.clone(),
         domain: g.domain.size(),
         prob_lo: g.prob_lo,

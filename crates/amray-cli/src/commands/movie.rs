@@ -94,7 +94,7 @@ fn prepare(
         println!(
             "{}: {}, t = {}{}, {} levels, {} patches",
             h.origin(),
-            ds.format.name(),
+            ds.format_name(),
             h.time(),
             redshift_suffix(ds.redshift),
             h.levels().len(),

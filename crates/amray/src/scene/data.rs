@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use super::DataSource;
-use crate::io::{self, Dataset, Format};
+use crate::io::{self, Dataset};
 use crate::synth::{Preset, SynthOptions};
 use crate::{Error, Result};
 
@@ -38,12 +38,9 @@ impl DataSource {
                     seed: self.seed.unwrap_or(SynthOptions::default().seed),
                     ..SynthOptions::default()
                 };
-                Ok(Dataset {
-                    hierarchy: Preset::from_name(name)?.generate(&opts)?,
-                    format: Format::Synthetic,
-                    notes: Vec::new(),
-                    redshift: None,
-                })
+                Ok(Dataset::generated(
+                    Preset::from_name(name)?.generate(&opts)?,
+                ))
             }
             (None, None) => Err(Error::InvalidSetting {
                 setting: "data".into(),

@@ -18,11 +18,12 @@
 //! Everything else is refused with a typed [`Error`](crate::Error) naming the file (and,
 //! for text, the line): `Parse` for malformed text, `Inconsistent` where two files
 //! disagree (box counts, FAB boxes, grid bounds), `Format` for unsupported content
-//! (other real formats, versions, coordinate systems), `Truncated` for data files too
+//! (other real formats, versions, coordinate systems), `NotRegularFile` for a FIFO or
+//! device where a file belongs (refused unopened), `Truncated` for data files too
 //! short for their FABs, `BoxTooLarge` before any allocation for a huge box. Every
 //! count read from a file is bounded before it sizes anything.
 //!
-//! [`write`] writes VisMF version 1 with little-endian FABs, one per patch.
+//! [`write()`] writes VisMF version 1 with little-endian FABs, one per patch.
 
 mod cell_header;
 mod fab;
@@ -33,13 +34,36 @@ mod scan;
 mod source;
 mod writer;
 
+use std::path::{Path, PathBuf};
+
+use crate::Result;
+use crate::io::{Dataset, Format, Reader, file};
+
 pub use reader::read;
-// Shared with the other readers: bounded text reading, parse failures, raw-real decoding
-// and ghost-cell cutting are the same whatever the format.
+// Shared with the other readers: raw-real decoding is the same whatever the format.
 pub(in crate::io) use real_format::RealFormat;
-pub(in crate::io) use scan::{Fail, quote, read_text};
-pub(in crate::io) use source::cut;
 pub use writer::{Precision, write};
+
+/// The plotfile [`Reader`]: a directory with a `Header` in it.
+pub struct PlotfileReader;
+
+impl Reader for PlotfileReader {
+    fn name(&self) -> &'static str {
+        "AMReX plotfile"
+    }
+
+    fn expects(&self) -> &'static str {
+        "a directory with a Header file"
+    }
+
+    fn detect(&self, path: &Path) -> Option<PathBuf> {
+        (path.is_dir() && file::is_entry(&path.join("Header"))).then(|| path.to_path_buf())
+    }
+
+    fn open(&self, path: &Path) -> Result<Dataset> {
+        Ok(Dataset::new(Format::Plotfile, read(path)?))
+    }
+}
 
 /// Entry points for fuzzing the text parsers. Not part of the API.
 #[doc(hidden)]
