@@ -47,21 +47,40 @@ const CHUNKS: u32 = 4u;
 override OPTICS: u32;
 override NEAREST: bool;
 override SKIP: bool;
+// The host's values (`amray::brick::MACRO_SHIFT`, `layout::LEAF`, `layout::BLOCK_WORDS`),
+// checked equal to these by `shader::tests`, as are the bindings below.
+// Macrocells are 2^MACRO_SHIFT samples a side.
 const MACRO_SHIFT: u32 = 3u;
 // Node kinds in `words`: 0, 1, 2 = split on that axis; 3 = leaf.
 const LEAF: u32 = 3u;
 // Words per block record in `words` (a node is one vec4 of words).
 const BLOCK_WORDS: u32 = 16u;
 
-// Per-frame reals, as one array so that the host writes the same numbers in f32 or f64:
-//  0..2 eye/position, 4..6 right, 8..10 up, 12..14 forward,
-//  16 half_width, 17 half_height, 18 width, 19 height,
-//  20..22 domain lo, 24..26 domain hi,
-//  32 + 4 l: dx_l (3) and the step h_l of level l.
-struct FrameReals {
-    v: array<vec4<real>, 40>,
+// Per-frame reals (`FrameUniform` in `uniform.rs`, which the host writes in f64 and
+// narrows to f32 where `real` is f32: every member is four reals).
+struct Level {
+    dx: vec3<real>,
+    // The ray step in this level.
+    step: real,
 };
 
+struct Frame {
+    position: vec3<real>,
+    half_width: real,
+    right: vec3<real>,
+    half_height: real,
+    up: vec3<real>,
+    width: real,
+    forward: vec3<real>,
+    height: real,
+    domain_lo: vec3<real>,
+    pad0: real,
+    domain_hi: vec3<real>,
+    pad1: real,
+    levels: array<Level, 32>,
+};
+
+// `Params` in `uniform.rs`.
 struct Params {
     width: u32,
     height: u32,
@@ -90,7 +109,7 @@ struct Params {
     colour_last: f32,
 };
 
-@group(0) @binding(0) var<uniform> fr: FrameReals;
+@group(0) @binding(0) var<uniform> fr: Frame;
 @group(0) @binding(1) var<uniform> params: Params;
 // Split planes per node (physical coordinates).
 @group(0) @binding(2) var<storage, read> planes: array<real>;
@@ -103,24 +122,26 @@ struct Params {
 @group(0) @binding(3) var<storage, read> words: array<vec4<u32>>;
 // Per transfer function: node pruning flags, macrocell invisibility flags.
 @group(0) @binding(4) var<storage, read> tf: array<u32>;
-// Radiance RGB of every pixel, then transmittance RGB of every pixel (two planes, so
-// that the host copies each into its image as it is).
-@group(0) @binding(5) var<storage, read_write> out_px: array<f32>;
-// Per workgroup: samples taken and sample positions skipped.
-@group(0) @binding(6) var<storage, read_write> wg_stats: array<u32>;
 // Brick words (see the head of this file for the two formats).
-@group(0) @binding(7) var<storage, read> data0: array<u32>;
-@group(0) @binding(8) var<storage, read> data1: array<u32>;
-@group(0) @binding(9) var<storage, read> data2: array<u32>;
-@group(0) @binding(10) var<storage, read> data3: array<u32>;
+@group(0) @binding(5) var<storage, read> data0: array<u32>;
+@group(0) @binding(6) var<storage, read> data1: array<u32>;
+@group(0) @binding(7) var<storage, read> data2: array<u32>;
+@group(0) @binding(8) var<storage, read> data3: array<u32>;
 // The second field of the physical model (log10 T), laid out exactly as `data*`.
-@group(0) @binding(11) var<storage, read> temp0: array<u32>;
-@group(0) @binding(12) var<storage, read> temp1: array<u32>;
-@group(0) @binding(13) var<storage, read> temp2: array<u32>;
-@group(0) @binding(14) var<storage, read> temp3: array<u32>;
+@group(0) @binding(9) var<storage, read> temp0: array<u32>;
+@group(0) @binding(10) var<storage, read> temp1: array<u32>;
+@group(0) @binding(11) var<storage, read> temp2: array<u32>;
+@group(0) @binding(12) var<storage, read> temp3: array<u32>;
 // The optics table, an entry (ε_R, ε_G, ε_B, κ), or for the physical model
 // (F̂_R, F̂_G, F̂_B, 0), in one exact load.
-@group(0) @binding(15) var<storage, read> tf_table: array<vec4<f32>>;
+@group(0) @binding(13) var<storage, read> tf_table: array<vec4<f32>>;
+
+// The frame's output (group 1: bound per target, the scene's group 0 is kept between
+// frames). Radiance RGB of every pixel, then transmittance RGB of every pixel (two
+// planes, so that the host copies each into its image as it is).
+@group(1) @binding(0) var<storage, read_write> out_px: array<f32>;
+// Per workgroup: samples taken and sample positions skipped.
+@group(1) @binding(1) var<storage, read_write> wg_stats: array<u32>;
 
 // Texel `i` of a linear texture (`storage.rs`): column, row, and layer by shifts that the
 // host replaces with the adapter's.
@@ -158,14 +179,6 @@ fn tf_flag(i: u32) -> u32 {
 
 var<workgroup> wg_taken: atomic<u32>;
 var<workgroup> wg_skipped: atomic<u32>;
-
-fn fr_get(i: u32) -> real {
-    return fr.v[i / 4u][i % 4u];
-}
-
-fn fr_vec3(i: u32) -> vec3<real> {
-    return vec3<real>(fr_get(i), fr_get(i + 1u), fr_get(i + 2u));
-}
 
 fn load(chunk: u32, i: u32) -> u32 {
     if (CHUNKS == 1u) {
@@ -464,9 +477,9 @@ fn march(
         }
     }
 
-    let dx = fr_vec3(32u + 4u * level);
-    let h = fr_get(32u + 4u * level + 3u);
-    let prob_lo = fr_vec3(20u);
+    let dx = fr.levels[level].dx;
+    let h = fr.levels[level].step;
+    let prob_lo = fr.domain_lo;
     let shift = real(params.shift);
     // Brick coordinates c(t) = c0 + t·cd, with c = 0 at the first sample.
     let c0 = (o - prob_lo) / dx - lo - vec3<real>(shift);
@@ -547,7 +560,7 @@ fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) ->
     ray.radiance = vec3<f32>(0.0);
     ray.transmittance = vec3<f32>(1.0);
     var span: vec2<real>;
-    if (!clip(o, d, fr_vec3(20u), fr_vec3(24u), &span)) {
+    if (!clip(o, d, fr.domain_lo, fr.domain_hi, &span)) {
         return ray;
     }
     var ta = max(span.x, real(0.0));
@@ -617,14 +630,12 @@ fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) ->
 fn camera_ray(px: u32, py: u32, o_out: ptr<function, vec3<real>>, d_out: ptr<function, vec3<real>>) {
     let x = real(px) + real(0.5);
     let y = real(py) + real(0.5);
-    let width = fr_get(18u);
-    let height = fr_get(19u);
-    let sx = (real(2.0) * x / width - real(1.0)) * fr_get(16u);
-    let sy = (real(1.0) - real(2.0) * y / height) * fr_get(17u);
-    let pos = fr_vec3(0u);
-    let right = fr_vec3(4u);
-    let up = fr_vec3(8u);
-    let fwd = fr_vec3(12u);
+    let sx = (real(2.0) * x / fr.width - real(1.0)) * fr.half_width;
+    let sy = (real(1.0) - real(2.0) * y / fr.height) * fr.half_height;
+    let pos = fr.position;
+    let right = fr.right;
+    let up = fr.up;
+    let fwd = fr.forward;
     if (params.perspective == 1u) {
         let v = fwd + sx * right + sy * up;
         let n = sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
@@ -633,8 +644,8 @@ fn camera_ray(px: u32, py: u32, o_out: ptr<function, vec3<real>>, d_out: ptr<fun
         return;
     }
     let o = pos + sx * right + sy * up;
-    let lo = fr_vec3(20u);
-    let hi = fr_vec3(24u);
+    let lo = fr.domain_lo;
+    let hi = fr.domain_hi;
     let centre = real(0.5) * (lo + hi);
     let e = hi - lo;
     let diag = sqrt(e.x * e.x + e.y * e.y + e.z * e.z);

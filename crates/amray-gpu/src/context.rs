@@ -42,16 +42,19 @@ pub struct AdapterReport {
 
 impl AdapterReport {
     fn new(adapter: &wgpu::Adapter) -> AdapterReport {
-        let info = adapter.get_info();
-        let limits = adapter.limits();
+        AdapterReport::of(adapter.get_info(), adapter.features(), &adapter.limits())
+    }
+
+    /// The report of a device with `features` and `limits` on the adapter `info`.
+    fn of(info: wgpu::AdapterInfo, features: wgpu::Features, limits: &wgpu::Limits) -> Self {
         AdapterReport {
             name: info.name,
             backend: format!("{:?}", info.backend),
             device_type: format!("{:?}", info.device_type),
             driver: info.driver,
             driver_info: info.driver_info,
-            shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
-            timestamp_query: adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+            shader_f64: features.contains(wgpu::Features::SHADER_F64),
+            timestamp_query: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
             max_storage_buffers_per_shader_stage: limits.max_storage_buffers_per_shader_stage,
@@ -89,7 +92,27 @@ impl std::fmt::Display for AdapterReport {
     }
 }
 
-/// An adapter with its device and queue.
+/// An adapter with its device and queue: opened by the renderer ([`GpuContext::new`]) or
+/// a caller's, such as a window's ([`GpuContext::from_device`]).
+///
+/// Features the renderer uses where the device has them, and what it does without each
+/// ([`GpuContext::OPTIONAL_FEATURES`]; it requires none):
+/// - `SHADER_F64`: rays are set up and the kD-tree traversed in f64, as on the CPU.
+///   Without it, in f32: images still agree with the CPU's to the stated tolerance,
+///   except that rays lying exactly in a split plane or cell face may take the other
+///   side (`tests/gpu_matches_cpu.rs`, `f32_ray_setup_stays_close`).
+/// - `TIMESTAMP_QUERY`: each frame's compute pass is timed on the GPU
+///   ([`GpuRenderer::kernel_seconds`](crate::GpuRenderer::kernel_seconds)). Without it
+///   there is no kernel timing (`None`); frames are otherwise the same.
+///
+/// Limits it checks (a typed [`Error::Limit`] otherwise): in
+/// [`from_device`](Self::from_device), two bind groups, uniform bindings of the frame's
+/// reals (1216 bytes), one storage texture per stage (the display pass) and 8 x 8
+/// workgroups, all within wgpu's downlevel defaults; when a renderer is made, the storage buffers
+/// and sampled textures per stage its storage needs, the workgroup shape, and bricks
+/// that fit its bindings ([`Error::TooLarge`]). Buffer and texture sizes follow the
+/// device's limits, so a device opened with wgpu's defaults works, with smaller
+/// brick bindings than one opened with the adapter's limits.
 #[derive(Debug)]
 pub struct GpuContext {
     /// The device.
@@ -99,6 +122,37 @@ pub struct GpuContext {
     /// The adapter, described.
     pub report: AdapterReport,
 }
+
+/// The limits every renderer needs, whatever its options: what wgpu's downlevel
+/// defaults guarantee, or more where noted. Name, the limit's value on a device, and
+/// the value needed.
+const REQUIRED_LIMITS: [(&str, fn(&wgpu::Limits) -> u64, u64); 5] = [
+    // The scene and the output are two bind groups.
+    ("max_bind_groups", |l| l.max_bind_groups as u64, 2),
+    // The per-frame reals (f64) and `Params`.
+    (
+        "max_uniform_buffer_binding_size",
+        |l| l.max_uniform_buffer_binding_size,
+        crate::uniform::UNIFORM_BYTES,
+    ),
+    // The display pass writes one storage texture.
+    (
+        "max_storage_textures_per_shader_stage",
+        |l| l.max_storage_textures_per_shader_stage as u64,
+        1,
+    ),
+    // 8 x 8 workgroups (the default shape, and the display pass's).
+    (
+        "max_compute_invocations_per_workgroup",
+        |l| l.max_compute_invocations_per_workgroup as u64,
+        64,
+    ),
+    (
+        "max_compute_workgroup_size_x",
+        |l| l.max_compute_workgroup_size_x as u64,
+        8,
+    ),
+];
 
 fn request_adapter() -> Result<wgpu::Adapter> {
     // WGPU_BACKEND and friends still choose, as in every wgpu program.
@@ -120,19 +174,19 @@ pub fn adapter_info() -> Result<AdapterReport> {
 }
 
 impl GpuContext {
+    /// The features the renderer uses where a device has them (see [`GpuContext`] for
+    /// what it does without each). A caller opening its own device asks for
+    /// `adapter.features() & GpuContext::OPTIONAL_FEATURES`.
+    pub const OPTIONAL_FEATURES: wgpu::Features =
+        wgpu::Features::SHADER_F64.union(wgpu::Features::TIMESTAMP_QUERY);
+
     /// Pick the best adapter and open a device with all of its limits (the renderer
     /// sizes its bindings from them), and 64-bit shader floats and timestamp queries
     /// where available.
     pub fn new() -> Result<GpuContext> {
         let adapter = request_adapter()?;
-        let report = AdapterReport::new(&adapter);
-        let mut required_features = wgpu::Features::empty();
-        if report.shader_f64 {
-            required_features |= wgpu::Features::SHADER_F64;
-        }
-        if report.timestamp_query {
-            required_features |= wgpu::Features::TIMESTAMP_QUERY;
-        }
+        let name = adapter.get_info().name;
+        let required_features = adapter.features() & GpuContext::OPTIONAL_FEATURES;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("amray"),
             required_features,
@@ -140,9 +194,35 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| Error::Device {
-            adapter: report.name.clone(),
+            adapter: name,
             reason: e.to_string(),
         })?;
+        GpuContext::from_device(device, queue, adapter.get_info())
+    }
+
+    /// A caller's device and queue (e.g. a window's: wgpu's handles are shared, so the
+    /// caller keeps using its clones), on the adapter `adapter_info` describes. The
+    /// renderer uses the features and limits the device was opened with, not the
+    /// adapter's; an [`Error::Limit`] names the first limit (see [`GpuContext`]) it
+    /// lacks.
+    pub fn from_device(
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        adapter_info: wgpu::AdapterInfo,
+    ) -> Result<GpuContext> {
+        let limits = device.limits();
+        let report = AdapterReport::of(adapter_info, device.features(), &limits);
+        for (what, have, need) in REQUIRED_LIMITS {
+            let have = have(&limits);
+            if have < need {
+                return Err(Error::Limit {
+                    adapter: report.name,
+                    what,
+                    have,
+                    need,
+                });
+            }
+        }
         Ok(GpuContext {
             device,
             queue,

@@ -68,6 +68,16 @@ pub enum Error {
         /// The optics, abbreviated.
         what: String,
     },
+    /// A frame's target does not fit the frame or the renderer (the caller's buffer or
+    /// texture: its usage, size or format), or a frame was encoded or read back out of
+    /// order (`GpuRenderer::encode`, `GpuRenderer::read_back`).
+    #[error("{what}: {rule}")]
+    Target {
+        /// The target, or the call.
+        what: String,
+        /// The rule it breaks.
+        rule: String,
+    },
     /// A GPU operation failed (validation, out of memory, lost device, mapping).
     #[error("GPU error during {during}: {reason}")]
     Gpu {

@@ -33,7 +33,7 @@ pub(crate) const NODE_WORDS: usize = 4;
 /// Words per block record (a multiple of 4, see [`NODE_WORDS`]).
 pub(crate) const BLOCK_WORDS: usize = 16;
 /// Node kind of a leaf.
-const LEAF: u32 = 3;
+pub(crate) const LEAF: u32 = 3;
 /// Brick storage bindings in the shader (`data0..data3`).
 pub(crate) const BRICK_BINDINGS: u32 = 4;
 /// Levels the per-frame uniform has room for.

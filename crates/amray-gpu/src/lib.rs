@@ -32,9 +32,11 @@ mod renderer;
 mod shader;
 mod storage;
 mod timer;
+mod tone;
+mod uniform;
 
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;
-pub use renderer::{GpuOptions, GpuRenderer, UploadStats};
+pub use renderer::{GpuOptions, GpuRenderer, PreparedFrame, Target, UploadStats};
 pub use storage::Storage;

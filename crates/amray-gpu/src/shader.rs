@@ -1,6 +1,8 @@
 //! The ray-casting shader's interface (`shaders/raycast.wgsl`): its source specialised
-//! by text constants, its bindings, its `Params` uniform, and its pipelines, one per
-//! combination of pipeline constants, compiled the first time a frame needs it.
+//! by text constants, its bind groups and bindings, and its pipelines, one per
+//! combination of pipeline constants, compiled the first time a frame needs it. The
+//! tests check the WGSL's bindings and shared constants against the host's (its
+//! uniforms are checked in `uniform.rs`).
 //!
 //! Specialisation is where the speed is: a field that fits one brick binding loads
 //! without choosing its binding, and a frame's sample loop holds only the code of its
@@ -13,17 +15,49 @@ use crate::layout::BRICK_BINDINGS;
 use crate::storage::{Storage, TextureShape};
 use crate::{BrickFormat, Result};
 
-/// The first brick binding (`data0`); the second field's follow the primary's.
-pub(crate) const FIRST_BRICK_BINDING: u32 = 7;
+/// The scene's bind group: uniforms and read-only arrays, kept between frames.
+pub(crate) const SCENE_GROUP: u32 = 0;
+/// The output's bind group: pixels and workgroup statistics, one per target.
+pub(crate) const OUTPUT_GROUP: u32 = 1;
 
-/// The binding of the optics table.
+/// Scene bindings that are always buffers.
+pub(crate) const FRAME_BINDING: u32 = 0;
+pub(crate) const PARAMS_BINDING: u32 = 1;
+pub(crate) const PLANES_BINDING: u32 = 2;
+/// Output bindings.
+pub(crate) const PIXELS_BINDING: u32 = 0;
+pub(crate) const STATS_BINDING: u32 = 1;
+
+/// The read-only arrays' bindings: the kD-tree's words, the transfer function's flags,
+/// the first brick binding (`data0`; the second field's follow the primary's) and the
+/// optics table.
+pub(crate) const WORDS_BINDING: u32 = 3;
+pub(crate) const TF_BINDING: u32 = 4;
+pub(crate) const FIRST_BRICK_BINDING: u32 = 5;
 pub(crate) const TABLE_BINDING: u32 = FIRST_BRICK_BINDING + 2 * BRICK_BINDINGS;
 
-/// The read-only arrays in the shader ([`crate::array::GpuArray`]s): binding, name,
-/// element.
+/// What a buffer binding is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum BufferKind {
+    Uniform,
+    Read,
+    Write,
+}
+
+/// The bindings that are buffers whatever the storage: group, binding, name, kind.
+const BUFFERS: [(u32, u32, &str, BufferKind); 5] = [
+    (SCENE_GROUP, FRAME_BINDING, "fr", BufferKind::Uniform),
+    (SCENE_GROUP, PARAMS_BINDING, "params", BufferKind::Uniform),
+    (SCENE_GROUP, PLANES_BINDING, "planes", BufferKind::Read),
+    (OUTPUT_GROUP, PIXELS_BINDING, "out_px", BufferKind::Write),
+    (OUTPUT_GROUP, STATS_BINDING, "wg_stats", BufferKind::Write),
+];
+
+/// The read-only arrays in the shader ([`crate::array::GpuArray`]s, all in the scene's
+/// group): binding, name, element.
 const ARRAYS: [(u32, &str, Element); 11] = [
-    (3, "words", Element::U32x4),
-    (4, "tf", Element::U32),
+    (WORDS_BINDING, "words", Element::U32x4),
+    (TF_BINDING, "tf", Element::U32),
     (FIRST_BRICK_BINDING, "data0", Element::U32),
     (FIRST_BRICK_BINDING + 1, "data1", Element::U32),
     (FIRST_BRICK_BINDING + 2, "data2", Element::U32),
@@ -39,34 +73,15 @@ const ARRAYS: [(u32, &str, Element); 11] = [
 /// the read-only arrays (words, tf, the eight brick bindings, the table) are what
 /// `storage` says.
 pub(crate) fn binding_counts(storage: Storage) -> (u32, u32) {
+    let buffers = BUFFERS
+        .iter()
+        .filter(|b| b.3 != BufferKind::Uniform)
+        .count() as u32;
     let arrays = ARRAYS.len() as u32;
     match storage {
-        Storage::Buffer => (3 + arrays, 0),
-        Storage::Texture => (3, arrays),
+        Storage::Buffer => (buffers + arrays, 0),
+        Storage::Texture => (buffers, arrays),
     }
-}
-
-/// The shader's `Params` uniform (checked against the WGSL by the test below).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-pub(crate) struct Params {
-    pub width: u32,
-    pub height: u32,
-    pub perspective: u32,
-    pub root: u32,
-    pub block_base: u32,
-    pub table_lo: f32,
-    pub table_inv_span: f32,
-    pub stop_below: f32,
-    pub shift: f32,
-    pub macro_base: u32,
-    pub table_len: u32,
-    pub emission_per_density: f32,
-    pub extinction: [f32; 3],
-    pub density_limit: f32,
-    pub colour_lo: f32,
-    pub colour_inv_step: f32,
-    pub colour_last: f32,
 }
 
 /// What the host writes into the source: fixed for one renderer.
@@ -159,12 +174,17 @@ pub(crate) struct Variant {
     pub skip: bool,
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+fn buffer_entry(binding: u32, kind: BufferKind) -> wgpu::BindGroupLayoutEntry {
+    let ty = match kind {
+        BufferKind::Uniform => wgpu::BufferBindingType::Uniform,
+        BufferKind::Read => wgpu::BufferBindingType::Storage { read_only: true },
+        BufferKind::Write => wgpu::BufferBindingType::Storage { read_only: false },
+    };
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
+            ty,
             has_dynamic_offset: false,
             min_binding_size: None,
         },
@@ -186,31 +206,22 @@ fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::Bi
     }
 }
 
-fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// The compiled shader module, its binding layout, and its pipelines so far.
+/// The compiled shader module, its two bind group layouts, and its pipelines so far.
 pub(crate) struct Pipelines {
     module: wgpu::ShaderModule,
-    pub bind_layout: wgpu::BindGroupLayout,
+    /// [`SCENE_GROUP`]'s layout.
+    pub scene_layout: wgpu::BindGroupLayout,
+    /// [`OUTPUT_GROUP`]'s layout.
+    pub output_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     compiled: Vec<(Variant, wgpu::ComputePipeline)>,
 }
 
 impl Pipelines {
-    /// Compile `spec`'s source and lay out its bindings: two uniforms (frame reals,
-    /// `Params`), planes (read), pixels and stats (written), and the read-only arrays
-    /// ([`ARRAYS`]: words, tf, the brick bindings of both fields, the optics table).
+    /// Compile `spec`'s source and lay out its bindings: [`BUFFERS`] (the frame's
+    /// reals and `Params`, planes; pixels and stats in the output's group) and the
+    /// read-only arrays ([`ARRAYS`]: words, tf, the brick bindings of both fields, the
+    /// optics table).
     pub fn new(device: &wgpu::Device, spec: &Specialisation) -> Result<Pipelines> {
         let module = checked(device, "shader compilation", || {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -218,29 +229,38 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(spec.source().into()),
             })
         })?;
-        let mut entries = vec![
-            uniform_entry(0),
-            uniform_entry(1),
-            storage_entry(2, true),
-            storage_entry(5, false),
-            storage_entry(6, false),
-        ];
-        entries.extend(ARRAYS.map(|(binding, _, element)| match spec.storage {
-            Storage::Buffer => storage_entry(binding, true),
+        let buffers = |group| {
+            BUFFERS
+                .iter()
+                .filter(move |b| b.0 == group)
+                .map(|&(_, binding, _, kind)| buffer_entry(binding, kind))
+        };
+        let mut scene: Vec<_> = buffers(SCENE_GROUP).collect();
+        scene.extend(ARRAYS.map(|(binding, _, element)| match spec.storage {
+            Storage::Buffer => buffer_entry(binding, BufferKind::Read),
             Storage::Texture => texture_entry(binding, element.sample_type()),
         }));
-        let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("amray raycast"),
-            entries: &entries,
-        });
+        let output: Vec<_> = buffers(OUTPUT_GROUP).collect();
+        let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries,
+            })
+        };
+        let scene_layout = layout("amray scene", &scene);
+        let output_layout = layout("amray output", &output);
+        let mut groups = [None, None];
+        groups[SCENE_GROUP as usize] = Some(&scene_layout);
+        groups[OUTPUT_GROUP as usize] = Some(&output_layout);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("amray raycast"),
-            bind_group_layouts: &[Some(&bind_layout)],
+            bind_group_layouts: &groups,
             immediate_size: 0,
         });
         Ok(Pipelines {
             module,
-            bind_layout,
+            scene_layout,
+            output_layout,
             layout,
             compiled: Vec::new(),
         })
@@ -284,8 +304,8 @@ impl Pipelines {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::{ARRAYS, Params, Specialisation};
+pub(crate) mod tests {
+    use super::{ARRAYS, BUFFERS, BufferKind, SCENE_GROUP, Specialisation};
     use crate::BrickFormat;
     use crate::storage::{Storage, TextureShape};
 
@@ -366,55 +386,95 @@ mod tests {
         assert!(crate::storage::ROW <= low.max_texture_dimension_2d);
     }
 
-    use std::mem::{offset_of, size_of};
+    /// The shader as a renderer with f64 (or f32) ray set-up, four brick bindings and
+    /// its arrays in `storage` would compile it.
+    pub(crate) fn specialised(f64: bool, storage: Storage) -> String {
+        Specialisation {
+            f64,
+            stack: 8,
+            workgroup: [8, 8],
+            chunks: 4,
+            format: BrickFormat::F32,
+            storage,
+            shape: TextureShape::new(&wgpu::Limits::default(), None),
+        }
+        .source()
+    }
 
-    /// The shader's `Params` has our fields, in our order, at our offsets (the WGSL
-    /// spells the extinction array as three scalars).
+    /// The value of the shader's `u32` constant `name`.
+    fn constant(module: &naga::Module, name: &str) -> u32 {
+        let (_, c) = module
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("the shader declares {name}"));
+        match module.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("{name} is {e:?}, not a u32 literal"),
+        }
+    }
+
+    /// The constants the shader shares with the host are the host's.
     #[test]
-    fn shader_params_match_the_host_struct() {
-        let source = include_str!("../shaders/raycast.wgsl");
-        let module = naga::front::wgsl::parse_str(source).expect("the shader parses");
-        let (members, span) = module
-            .types
-            .iter()
-            .find_map(|(_, t)| match (&t.name, &t.inner) {
-                (Some(n), naga::TypeInner::Struct { members, span }) if n == "Params" => {
-                    Some((members.clone(), *span))
-                }
-                _ => None,
-            })
-            .expect("the shader declares Params");
-        let shader: Vec<(String, usize)> = members
-            .iter()
-            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
-            .collect();
-        let ext = offset_of!(Params, extinction);
-        let host = [
-            ("width", offset_of!(Params, width)),
-            ("height", offset_of!(Params, height)),
-            ("perspective", offset_of!(Params, perspective)),
-            ("root", offset_of!(Params, root)),
-            ("block_base", offset_of!(Params, block_base)),
-            ("table_lo", offset_of!(Params, table_lo)),
-            ("table_inv_span", offset_of!(Params, table_inv_span)),
-            ("stop_below", offset_of!(Params, stop_below)),
-            ("shift", offset_of!(Params, shift)),
-            ("macro_base", offset_of!(Params, macro_base)),
-            ("table_len", offset_of!(Params, table_len)),
-            (
-                "emission_per_density",
-                offset_of!(Params, emission_per_density),
-            ),
-            ("extinction_r", ext),
-            ("extinction_g", ext + 4),
-            ("extinction_b", ext + 8),
-            ("density_limit", offset_of!(Params, density_limit)),
-            ("colour_lo", offset_of!(Params, colour_lo)),
-            ("colour_inv_step", offset_of!(Params, colour_inv_step)),
-            ("colour_last", offset_of!(Params, colour_last)),
-        ];
-        let host: Vec<(String, usize)> = host.iter().map(|&(n, o)| (n.to_string(), o)).collect();
-        assert_eq!(shader, host);
-        assert_eq!(span as usize, size_of::<Params>());
+    fn shader_constants_are_the_hosts() {
+        let module = naga::front::wgsl::parse_str(&specialised(true, Storage::Buffer))
+            .expect("the shader parses");
+        assert_eq!(constant(&module, "MACRO_SHIFT"), amray::brick::MACRO_SHIFT);
+        assert_eq!(constant(&module, "LEAF"), crate::layout::LEAF);
+        assert_eq!(
+            constant(&module, "BLOCK_WORDS") as usize,
+            crate::layout::BLOCK_WORDS
+        );
+    }
+
+    /// Every resource the shader declares is bound by the host at its group and binding,
+    /// as the kind of resource the host binds there, and the host binds nothing else.
+    #[test]
+    fn shader_bindings_are_the_hosts() {
+        for storage in [Storage::Buffer, Storage::Texture] {
+            let module = naga::front::wgsl::parse_str(&specialised(true, storage))
+                .expect("the shader parses");
+            let mut shader: Vec<(u32, u32, String, String)> = module
+                .global_variables
+                .iter()
+                .filter_map(|(_, g)| {
+                    let b = g.binding.as_ref()?;
+                    let space = match g.space {
+                        naga::AddressSpace::Uniform => "uniform",
+                        naga::AddressSpace::Storage { access } => {
+                            if access.contains(naga::StorageAccess::STORE) {
+                                "write"
+                            } else {
+                                "read"
+                            }
+                        }
+                        naga::AddressSpace::Handle => "texture",
+                        _ => "other",
+                    };
+                    Some((b.group, b.binding, g.name.clone()?, space.to_string()))
+                })
+                .collect();
+            let mut host: Vec<(u32, u32, String, String)> = BUFFERS
+                .iter()
+                .map(|&(group, binding, name, kind)| {
+                    let kind = match kind {
+                        BufferKind::Uniform => "uniform",
+                        BufferKind::Read => "read",
+                        BufferKind::Write => "write",
+                    };
+                    (group, binding, name.to_string(), kind.to_string())
+                })
+                .collect();
+            host.extend(ARRAYS.iter().map(|&(binding, name, _)| {
+                let kind = match storage {
+                    Storage::Buffer => "read",
+                    Storage::Texture => "texture",
+                };
+                (SCENE_GROUP, binding, name.to_string(), kind.to_string())
+            }));
+            shader.sort();
+            host.sort();
+            assert_eq!(shader, host, "{storage:?}");
+        }
     }
 }

@@ -459,7 +459,9 @@ fn transfer_function_words_follow_the_optics() {
 }
 
 /// Where the adapter writes timestamps, every frame reports the GPU time of its compute
-/// pass, which is part of the frame's wall time and grows with the pixels cast.
+/// pass: positive, and within the frame's wall time (the pass runs inside it). No
+/// comparison of two timings: on a fast GPU a small and a large frame can both take the
+/// launch time. That the large frame does more work is checked on its sample count.
 #[test]
 fn frames_report_their_kernel_time() {
     let h = hierarchy(Preset::Data1, Centering::Cell);
@@ -468,26 +470,28 @@ fn frames_report_their_kernel_time() {
     let cam = Camera::overview(h.geometry(), 40.0);
     let opts = RenderOptions::default();
     assert_eq!(gpu.kernel_seconds(), None, "no frame yet");
-    let (_, small) = gpu.render(&cam, 8, 8, &optics, &opts).unwrap();
-    let k_small = gpu.kernel_seconds();
-    if !gpu.context().report.timestamp_query {
-        assert_eq!(k_small, None);
-        eprintln!("note: the adapter has no timestamp queries");
-        return;
+    let timestamps = gpu.context().report.timestamp_query;
+    let mut samples = Vec::new();
+    for size in [8, 128] {
+        let (_, stats) = gpu.render(&cam, size, size, &optics, &opts).unwrap();
+        samples.push(stats.samples);
+        let kernel = gpu.kernel_seconds();
+        if !timestamps {
+            assert_eq!(kernel, None);
+            continue;
+        }
+        let kernel = kernel.unwrap();
+        assert!(
+            kernel > 0.0 && kernel <= stats.seconds,
+            "{size}: {kernel} of {}",
+            stats.seconds
+        );
     }
-    let k_small = k_small.unwrap();
-    assert!(
-        k_small > 0.0 && k_small <= small.seconds,
-        "{k_small} of {}",
-        small.seconds
-    );
-    let (_, large) = gpu.render(&cam, 128, 128, &optics, &opts).unwrap();
-    let k_large = gpu.kernel_seconds().unwrap();
-    assert!(k_large <= large.seconds, "{k_large} of {}", large.seconds);
-    assert!(
-        k_large > 4.0 * k_small,
-        "256 times the pixels: {k_large} vs {k_small}"
-    );
+    if !timestamps {
+        eprintln!("note: the adapter has no timestamp queries");
+    }
+    // 256 times the pixels; a quarter of that leaves room for the pixels that miss.
+    assert!(samples[1] > 64 * samples[0], "{samples:?}");
 }
 
 /// A frame's radiance, transmittance and samples, to compare renderers bit for bit.

@@ -1,0 +1,74 @@
+//! The window's path: each frame prepared and encoded into the caller's own encoder,
+//! writing the caller's texture (tone-mapped) or storage buffer, submitted, and waited
+//! for (a window would not wait; the wait makes the frame's time measurable). No
+//! read-back.
+
+use std::time::Instant;
+
+use amray::camera::Camera;
+use amray::image::ToneMap;
+use amray::optics::Optics;
+use amray::render::RenderOptions;
+use amray_gpu::{GpuRenderer, Target};
+
+use super::{orbit, report};
+
+pub fn run(
+    gpu: &mut GpuRenderer,
+    base: &Camera,
+    [width, height]: [u32; 2],
+    frames: usize,
+    optics: &Optics,
+    opts: &RenderOptions,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let device = gpu.context().device.clone();
+    let queue = gpu.context().queue.clone();
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("window"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("caller's radiance"),
+        size: width as u64 * height as u64 * 24,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let tone = ToneMap::default();
+    for (path, target) in [
+        (
+            "prepare+encode texture",
+            Target::Texture {
+                texture: &texture,
+                tone,
+            },
+        ),
+        ("prepare+encode buffer", Target::Buffer(&buffer)),
+    ] {
+        let mut wall = Vec::new();
+        // Frame 0 warms up the target's bind group and the display pipeline.
+        for i in 0..=frames {
+            let camera = orbit(base, (i + 1) as f64);
+            let start = Instant::now();
+            let frame = gpu.prepare(&camera, width, height, optics, opts)?;
+            let mut enc = device.create_command_encoder(&Default::default());
+            gpu.encode(&frame, &mut enc, target)?;
+            queue.submit([enc.finish()]);
+            device.poll(wgpu::PollType::wait_indefinitely())?;
+            if i > 0 {
+                wall.push(start.elapsed().as_secs_f64());
+            }
+        }
+        report(path, &wall, &[]);
+    }
+    Ok(())
+}
