@@ -123,10 +123,13 @@ pub struct GpuContext {
     pub report: AdapterReport,
 }
 
+/// One limit's value on a device.
+type LimitOf = fn(&wgpu::Limits) -> u64;
+
 /// The limits every renderer needs, whatever its options: what wgpu's downlevel
 /// defaults guarantee, or more where noted. Name, the limit's value on a device, and
 /// the value needed.
-const REQUIRED_LIMITS: [(&str, fn(&wgpu::Limits) -> u64, u64); 5] = [
+const REQUIRED_LIMITS: [(&str, LimitOf, u64); 5] = [
     // The scene and the output are two bind groups.
     ("max_bind_groups", |l| l.max_bind_groups as u64, 2),
     // The per-frame reals (f64) and `Params`.

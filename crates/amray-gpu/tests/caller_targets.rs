@@ -11,8 +11,8 @@
 
 use amray::camera::{Camera, Lens};
 use amray::image::{ToneMap, to_rgb8};
-use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
-use amray::render::{CpuRenderer, RenderOptions};
+use amray::optics::{Optics, TransferFunction};
+use amray::render::{CpuRenderer, RenderOptions, bench_view};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
 use amray_gpu::{Error, GpuContext, GpuRenderer, Target};
@@ -56,24 +56,6 @@ fn caller_device(limits: wgpu::Limits) -> Option<(wgpu::Adapter, wgpu::Device, w
     Some((adapter, device, queue))
 }
 
-fn hierarchy() -> Hierarchy {
-    Preset::Data1.generate(&SynthOptions::default()).unwrap()
-}
-
-/// A log colormap whose low range is invisible: lit pixels, pixels that show the
-/// background, and pixels in between.
-fn colormap() -> TransferFunction {
-    TransferFunction::Colormap(ColormapTf {
-        colormap: "inferno".into(),
-        scale: Scale::Log,
-        range: None,
-        opacity: Opacity::Linear {
-            points: vec![[0.0, 0.0], [0.35, 0.0], [0.6, 0.3], [1.0, 1.0]],
-        },
-        opacity_scale: 4.0,
-    })
-}
-
 /// The overview, narrowed so that the domain's corners leave the frame (some pixels
 /// see the volume, some only the background).
 fn camera(h: &Hierarchy) -> Camera {
@@ -82,16 +64,27 @@ fn camera(h: &Hierarchy) -> Camera {
     camera
 }
 
-/// A renderer of `h`'s density on the caller's device.
-fn renderer(
-    h: &Hierarchy,
-    adapter: &wgpu::Adapter,
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-) -> GpuRenderer {
+/// What every test here starts from: the caller's device and queue, data1, a renderer
+/// of its density on that device, a transfer function compiled, and the camera.
+type Setup = (
+    wgpu::Device,
+    wgpu::Queue,
+    Hierarchy,
+    GpuRenderer,
+    Optics,
+    Camera,
+);
+
+/// The [`Setup`] of `tf`, or `None` without an adapter (see [`caller_device`]).
+fn setup(tf: &TransferFunction) -> Option<Setup> {
+    let (adapter, device, queue) = caller_device(wgpu::Limits::default())?;
     let ctx = GpuContext::from_device(device.clone(), queue.clone(), adapter.get_info()).unwrap();
-    let cpu = CpuRenderer::new(h, "density").unwrap();
-    GpuRenderer::with_options(ctx, cpu, Default::default()).unwrap()
+    let h = Preset::Data1.generate(&SynthOptions::default()).unwrap();
+    let cpu = CpuRenderer::new(&h, "density").unwrap();
+    let gpu = GpuRenderer::with_options(ctx, cpu, Default::default()).unwrap();
+    let optics = gpu.optics(tf).unwrap();
+    let camera = camera(&h);
+    Some((device, queue, h, gpu, optics, camera))
 }
 
 /// A 2D texture of `format` the size of the frame (`wider` pixels wider), as a window
@@ -197,22 +190,13 @@ fn encode_frame(
 /// within [`RGB8_BOUND`], alpha opaque; and the comparison can tell tone maps apart.
 #[test]
 fn a_callers_texture_holds_the_cpu_image_tone_mapped() {
-    let Some((adapter, device, queue)) = caller_device(wgpu::Limits::default()) else {
+    let Some((device, queue, _, mut gpu, optics, camera)) = setup(&bench_view::colormap_tf())
+    else {
         return;
     };
-    let h = hierarchy();
-    let mut gpu = renderer(&h, &adapter, &device, &queue);
-    let optics = gpu.optics(&colormap()).unwrap();
-    let camera = camera(&h);
     let (cpu, _) = gpu
         .cpu()
-        .render(
-            &camera,
-            SIZE[0],
-            SIZE[1],
-            &optics,
-            &RenderOptions::default(),
-        )
+        .render(&camera, SIZE[0], SIZE[1], &optics, &Default::default())
         .unwrap();
     let exposure = ToneMap::auto_exposure(&cpu, 99.0);
     let tones = [
@@ -281,21 +265,12 @@ fn a_callers_texture_holds_the_cpu_image_tone_mapped() {
 /// holds this frame, not a leftover).
 #[test]
 fn a_callers_buffer_holds_the_read_back_image() {
-    let Some((adapter, device, queue)) = caller_device(wgpu::Limits::default()) else {
+    let Some((device, queue, h, mut gpu, optics, camera)) = setup(&bench_view::colormap_tf())
+    else {
         return;
     };
-    let h = hierarchy();
-    let mut gpu = renderer(&h, &adapter, &device, &queue);
-    let optics = gpu.optics(&colormap()).unwrap();
-    let camera = camera(&h);
     let (want, _) = gpu
-        .render(
-            &camera,
-            SIZE[0],
-            SIZE[1],
-            &optics,
-            &RenderOptions::default(),
-        )
+        .render(&camera, SIZE[0], SIZE[1], &optics, &Default::default())
         .unwrap();
     let bytes = SIZE[0] as u64 * SIZE[1] as u64 * 24;
     let target = device.create_buffer(&wgpu::BufferDescriptor {
@@ -330,13 +305,10 @@ fn a_callers_buffer_holds_the_read_back_image() {
 /// to the caller's buffer; a device below the renderer's limits is refused.
 #[test]
 fn targets_that_do_not_fit_are_typed_errors() {
-    let Some((adapter, device, queue)) = caller_device(wgpu::Limits::default()) else {
+    let Some((device, queue, _, mut gpu, optics, camera)) = setup(&TransferFunction::Projection)
+    else {
         return;
     };
-    let h = hierarchy();
-    let mut gpu = renderer(&h, &adapter, &device, &queue);
-    let optics = gpu.optics(&TransferFunction::Projection).unwrap();
-    let camera = camera(&h);
     let opts = RenderOptions::default();
     let storage = wgpu::TextureUsages::STORAGE_BINDING;
     let unfit_textures = [

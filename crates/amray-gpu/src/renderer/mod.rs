@@ -345,6 +345,19 @@ impl GpuRenderer {
         Ok(self.cpu.optics(tf)?)
     }
 
+    /// Wait for the GPU to finish what was submitted (a lost device is an error during
+    /// `during`).
+    fn wait(&self, during: &'static str) -> Result<()> {
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu {
+                during,
+                reason: e.to_string(),
+            })
+    }
+
     /// Render a `width` x `height` image of the field through `optics` (compiled by
     /// [`optics`](Self::optics)), as [`CpuRenderer::render`] would: [`prepare`](Self::prepare),
     /// [`encode`](Self::encode) into the renderer's own buffer and

@@ -66,13 +66,7 @@ impl GpuRenderer {
                 let _ = tx.send(r);
             });
         }
-        self.ctx
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu {
-                during: "render",
-                reason: e.to_string(),
-            })?;
+        self.wait("render")?;
         for _ in 0..reads.len() {
             rx.recv().map_err(read_err)?.map_err(read_err)?;
         }

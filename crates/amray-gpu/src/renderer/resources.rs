@@ -155,13 +155,7 @@ impl GpuRenderer {
         }
         self.ctx.queue.submit([]);
         scopes.pop()?;
-        self.ctx
-            .device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu {
-                during: "brick upload",
-                reason: e.to_string(),
-            })?;
+        self.wait("brick upload")?;
         self.uploads.seconds += start.elapsed().as_secs_f64();
         Ok(slot)
     }
