@@ -6,8 +6,10 @@
 //!
 //! `cargo run --release -p amray-gpu --example camera_only -- data1 256 256 20`
 //!
-//! Prints one line per path: frames, median and mean wall ms per frame, and the median
-//! kernel ms (GPU timestamps, where the adapter has them); and a checksum of the read-back
+//! Prints one line per path: frames, median and mean wall ms per frame, the median
+//! kernel ms (GPU timestamps, where the adapter has them) and the median of wall minus
+//! kernel (host set-up, submission, read-back: what a camera-only frame adds to the
+//! ray casting); and a checksum of the read-back
 //! images' bits, to compare builds (equal checksums: bit-identical images).
 
 mod viewer;
@@ -40,16 +42,27 @@ fn summary(v: &[f64]) -> (f64, f64) {
     (median * 1e3, v.iter().sum::<f64>() * 1e3 / v.len() as f64)
 }
 
-fn report(path: &str, wall: &[f64], kernel: &[f64]) {
+/// One line: `wall` seconds per frame, and `kernel` seconds where measured (or `host`
+/// seconds, measured instead of wall minus kernel).
+fn report(path: &str, wall: &[f64], kernel: &[f64], host: &[f64]) {
     let (median, mean) = summary(wall);
-    let kernel = if kernel.is_empty() {
-        "-".to_string()
+    let ms = |v: &[f64]| {
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.3}", summary(v).0)
+        }
+    };
+    let rest: Vec<f64> = if kernel.len() == wall.len() {
+        wall.iter().zip(kernel).map(|(w, k)| w - k).collect()
     } else {
-        format!("{:.2}", summary(kernel).0)
+        host.to_vec()
     };
     println!(
-        "{path:<22} {:>6} {median:>10.2} {mean:>10.2} {kernel:>10}",
-        wall.len()
+        "{path:<22} {:>6} {median:>10.2} {mean:>10.2} {:>10} {:>10}",
+        wall.len(),
+        ms(kernel),
+        ms(&rest)
     );
 }
 
@@ -72,8 +85,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         gpu.context().report.name
     );
     println!(
-        "{:<22} {:>6} {:>10} {:>10} {:>10}",
-        "path", "frames", "median ms", "mean ms", "kernel ms"
+        "{:<22} {:>6} {:>10} {:>10} {:>10} {:>10}",
+        "path", "frames", "median ms", "mean ms", "kernel ms", "host ms"
     );
     // Warm-up: pipeline compiled, bricks resident, output allocated.
     gpu.render(&base, width, height, &optics, &opts)?;
@@ -95,7 +108,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             checksum = (checksum ^ v.to_bits() as u64).wrapping_mul(0x100_0000_01b3);
         }
     }
-    report("render (read-back)", &wall, &kernel);
+    report("render (read-back)", &wall, &kernel, &[]);
     println!("checksum {checksum:016x}");
     viewer::run(&mut gpu, &base, [width, height], frames, &optics, &opts)?;
     Ok(())

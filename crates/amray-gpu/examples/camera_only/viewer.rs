@@ -1,7 +1,7 @@
 //! The window's path: each frame prepared and encoded into the caller's own encoder,
 //! writing the caller's texture (tone-mapped) or storage buffer, submitted, and waited
 //! for (a window would not wait; the wait makes the frame's time measurable). No
-//! read-back.
+//! read-back. Its "host ms" is prepare, encode and submit, measured.
 
 use std::time::Instant;
 
@@ -54,7 +54,7 @@ pub fn run(
         ),
         ("prepare+encode buffer", Target::Buffer(&buffer)),
     ] {
-        let mut wall = Vec::new();
+        let (mut wall, mut host) = (Vec::new(), Vec::new());
         // Frame 0 warms up the target's bind group and the display pipeline.
         for i in 0..=frames {
             let camera = orbit(base, (i + 1) as f64);
@@ -63,12 +63,14 @@ pub fn run(
             let mut enc = device.create_command_encoder(&Default::default());
             gpu.encode(&frame, &mut enc, target)?;
             queue.submit([enc.finish()]);
+            let submitted = start.elapsed().as_secs_f64();
             device.poll(wgpu::PollType::wait_indefinitely())?;
             if i > 0 {
                 wall.push(start.elapsed().as_secs_f64());
+                host.push(submitted);
             }
         }
-        report(path, &wall, &[]);
+        report(path, &wall, &[], &host);
     }
     Ok(())
 }
