@@ -3,7 +3,8 @@
 # machine, which has no Rust toolchain and no package registry.
 #
 #   .devbin/amray            the CLI, stripped
-#   .devbin/gpu_matches_cpu  the GPU test suite (crates/amray-gpu/tests), stripped
+#   .devbin/gpu_matches_cpu  the GPU test suites (crates/amray-gpu/tests), stripped
+#   .devbin/caller_targets
 #   .devbin/gpu_sweep        workgroup shape x ray set-up x brick format x storage on data3
 #   .gl/*.deb                the Vulkan/EGL loaders (the device README's recipe)
 #
@@ -14,21 +15,22 @@ cd "$(dirname "$0")/../.."
 
 cargo build --release -p amray-cli
 cargo build --release -p amray-gpu --example gpu_sweep
-# The test binary's path has a hash in it: ask cargo for it.
-test_bin=$(cargo test --release -p amray-gpu --test gpu_matches_cpu --no-run --message-format=json 2>/dev/null |
-  python3 -c 'import json,sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == "gpu_matches_cpu":
-        print(m["executable"])')
-[ -n "$test_bin" ] || { echo "prepare: no gpu_matches_cpu test binary" >&2; exit 1; }
-
 rm -rf .devbin
 mkdir -p .devbin
+for test in gpu_matches_cpu caller_targets; do
+  # The test binary's path has a hash in it: ask cargo for it.
+  test_bin=$(cargo test --release -p amray-gpu --test $test --no-run --message-format=json 2>/dev/null |
+    TEST=$test python3 -c 'import json,os,sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == os.environ["TEST"]:
+        print(m["executable"])')
+  [ -n "$test_bin" ] || { echo "prepare: no $test test binary" >&2; exit 1; }
+  cp "$test_bin" .devbin/$test
+done
 cp target/release/amray .devbin/amray
-cp "$test_bin" .devbin/gpu_matches_cpu
 cp target/release/examples/gpu_sweep .devbin/gpu_sweep
-strip .devbin/amray .devbin/gpu_matches_cpu .devbin/gpu_sweep
+strip .devbin/amray .devbin/gpu_matches_cpu .devbin/caller_targets .devbin/gpu_sweep
 git rev-parse --short HEAD >.devbin/commit
 git diff --quiet HEAD || echo "+ uncommitted changes" >>.devbin/commit
 

@@ -28,8 +28,11 @@ nvidia-smi >"$OUT/nvidia-smi.txt" 2>&1 && head -15 "$OUT/nvidia-smi.txt"
 .devbin/amray info --gpu | tee "$OUT/adapter.txt"
 
 echo "== GPU tests"
-timeout 120 .devbin/gpu_matches_cpu --test-threads 4 >"$OUT/tests.txt" 2>&1
+timeout 100 .devbin/gpu_matches_cpu --test-threads 4 >"$OUT/tests.txt" 2>&1
 echo "tests exit $?: $(grep -E '^test result' "$OUT/tests.txt")"
+# The window's path: the caller's device, texture and buffer.
+timeout 20 .devbin/caller_targets >>"$OUT/tests.txt" 2>&1
+echo "caller_targets exit $?: $(grep -E '^test result' "$OUT/tests.txt" | tail -1)"
 grep -E 'FAILED|panicked' "$OUT/tests.txt" | head -20
 
 for run in f32-texture f16-texture f32-buffer; do

@@ -3,7 +3,10 @@
 //!
 //! - [`GpuRenderer`] mirrors [`amray::render::CpuRenderer`]: built once per field
 //!   (partition, bricks), then `render(camera, width, height, optics, options)` returns
-//!   an [`amray::Image`] and [`amray::render::RenderStats`].
+//!   an [`amray::Image`] and [`amray::render::RenderStats`]. A window drives it a step
+//!   at a time on its own device ([`GpuContext::from_device`]): `prepare`, then
+//!   `encode` into its command encoder writing a [`Target`] (its texture, tone-mapped
+//!   as [`amray::image::ToneMap`], or its storage buffer), with no read-back.
 //! - Bricks live in linear textures (exact `textureLoad`s of words; or storage buffers,
 //!   [`Storage`], [`GpuOptions::storage`]; see `layout` for why not a filtered 3D
 //!   atlas), split over up to four bindings when a field exceeds one; the kD-tree is

@@ -135,6 +135,13 @@ pub struct GpuRenderer {
     kernel_seconds: Option<f64>,
 }
 
+// A window keeps the renderer in state shared with its paint callbacks (egui's are
+// `Send + Sync`).
+const _: fn() = || {
+    fn shareable<T: Send + Sync>() {}
+    shareable::<GpuRenderer>();
+};
+
 impl std::fmt::Debug for GpuRenderer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("GpuRenderer")
@@ -329,8 +336,9 @@ impl GpuRenderer {
         self.f64
     }
 
-    /// GPU time of the last frame's compute pass (the ray casting alone: no host set-up,
-    /// no read-back), from timestamp queries; `None` where the adapter has none.
+    /// GPU time of the last read-back frame's compute pass (the ray casting alone: no
+    /// host set-up, no read-back), from timestamp queries; `None` where the device has
+    /// none. Frames encoded without a read-back are timed too, but not read.
     pub fn kernel_seconds(&self) -> Option<f64> {
         self.kernel_seconds
     }
