@@ -63,15 +63,15 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
     pub range: Option<[f64; 2]>,
     /// Optical depth of a domain-wide slab at opacity 1 (colormap TF).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub opacity_scale: Option<f64>,
     /// Physical TF: radiance of a domain-wide slab at the reference density in its
     /// brightest channel, without absorption.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub emission_scale: Option<f64>,
     /// Physical TF: optical depth in B of a domain-wide slab at the reference density
     /// (0: emission only). Other channels get (λ_B/λ)^4 of it (Rayleigh).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub absorption_scale: Option<f64>,
     /// Physical TF: the filters of the R,G,B channels, from U,B,V,R,I (default R,V,B).
     #[arg(long, value_parser = parse_filter_list)]
@@ -84,7 +84,7 @@ pub struct RenderArgs {
     pub density_field: Option<String>,
     /// Physical TF: the reference density ρ_ref that emission and absorption scale
     /// with (default: the density field's maximum).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub density_ref: Option<f64>,
     /// Orthographic view along an axis, framing the whole domain, oriented like yt's
     /// projections: x (right +y, up +z), y (right +z, up +x), z (right +x, up +y).
@@ -100,10 +100,10 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     pub up: Option<[f64; 3]>,
     /// Perspective lens with this vertical field of view in degrees.
-    #[arg(long, conflicts_with = "ortho_width")]
+    #[arg(long, conflicts_with = "ortho_width", allow_hyphen_values = true)]
     pub fov: Option<f64>,
     /// Orthographic lens with this view width (physical units).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub ortho_width: Option<f64>,
     /// Image width in pixels.
     #[arg(long)]
@@ -113,13 +113,13 @@ pub struct RenderArgs {
     #[arg(long)]
     pub height: Option<u32>,
     /// Step in units of each level's cell size.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub step: Option<f64>,
     /// Sample reconstruction.
     #[arg(long, value_enum)]
     pub interp: Option<InterpKind>,
     /// Early ray termination opacity (1 disables it).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub termination: Option<f64>,
     /// Exposure multiplier for PNG output, or `auto` (99.5th luminance percentile to 1).
     #[arg(long, value_parser = parse_exposure, allow_hyphen_values = true)]

@@ -4,6 +4,7 @@
 mod util;
 
 mod convert;
+mod hostile;
 mod info;
 mod movie;
 mod optics;

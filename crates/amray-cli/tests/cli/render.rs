@@ -247,3 +247,54 @@ fn gpu_f16_bricks_render_close_to_the_cpu() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("f64"));
 }
+
+/// `--view z` with both `--width` and `--height` of another aspect than the domain's
+/// shows the whole domain, centred, with empty margins (yt's letterboxing), not a crop.
+#[test]
+fn an_axis_view_of_another_aspect_is_letterboxed_not_cropped() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = fixture("two_level_f64");
+    let render = |w: &str, h: Option<&str>, name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            data.to_str().unwrap(),
+            "--tf",
+            "projection",
+            "--view",
+            "z",
+            "--width",
+            w,
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if let Some(h) = h {
+            args.extend(["--height", h]);
+        }
+        amray_ok(&args);
+        read_npy(&out)
+    };
+    let (shape, square) = render("32", None, "square.npy");
+    assert_eq!(shape[..2], [32, 32]);
+    let radiance = |img: &[f32], w: usize, x: usize, y: usize| img[(y * w + x) * shape[2]];
+    for (w, h, dx, dy) in [("64", "32", 16, 0), ("32", "64", 0, 16)] {
+        let (s, wide) = render(w, Some(h), &format!("{w}x{h}.npy"));
+        let (width, height) = (s[1], s[0]);
+        assert_eq!((width, height), (w.parse().unwrap(), h.parse().unwrap()));
+        for y in 0..height {
+            for x in 0..width {
+                let v = radiance(&wide, width, x, y);
+                let inside = (dx..dx + 32).contains(&x) && (dy..dy + 32).contains(&y);
+                if inside {
+                    let want = radiance(&square, 32, x - dx, y - dy);
+                    assert!(
+                        (v - want).abs() <= 1e-5 * want.abs(),
+                        "{w}x{h} ({x},{y}): {v} vs {want}"
+                    );
+                } else {
+                    assert_eq!(v, 0.0, "{w}x{h}: the margin at ({x},{y}) is not empty");
+                }
+            }
+        }
+    }
+}

@@ -168,9 +168,9 @@ impl Camera {
                 self.position, self.look_at
             ));
         }
-        if width == 0 || height == 0 {
-            return bad(format!("image size {width}x{height} has no pixels"));
-        }
+        // Every renderer sizes its image from the frame: refuse sizes that cannot be
+        // allocated here, whichever front end asked.
+        crate::scene::ImageSize { width, height }.check()?;
         let lens_ok = match self.lens {
             Lens::Perspective { fov_y } => fov_y > 0.0 && fov_y < 180.0,
             Lens::Orthographic { width } => width > 0.0 && width.is_finite(),
