@@ -129,6 +129,8 @@ impl Series {
         let mut global = [f64::INFINITY, f64::NEG_INFINITY];
         let mut first = None;
         for (done, out) in self.outputs.iter().rev().enumerate() {
+            // Free the previous output's bricks before building the next one's.
+            drop(first.take());
             let renderer = out.renderer(&scene.field)?;
             let h = &out.dataset.hierarchy;
             let [lo, hi] = renderer
