@@ -1,4 +1,4 @@
-//! amray-gpu: the GPU renderer (DESIGN §7), a wgpu compute shader in WGSL that casts
+//! amray-gpu: the GPU renderer (docs/design.md §7), a wgpu compute shader in WGSL that casts
 //! the same rays as amray's CPU renderer and produces the same images.
 //!
 //! - [`GpuRenderer`] mirrors [`amray::render::CpuRenderer`]: built once per field

@@ -1,4 +1,4 @@
-//! The emission–absorption integrator (DESIGN §5, paper §4.2 made exact): six floats per
+//! The emission–absorption integrator (docs/design.md §5, paper §4.2 made exact): six floats per
 //! ray, three radiance and three transmittance channels, advanced segment by segment
 //! with the exact solution for constant ε and κ over the segment.
 

@@ -1,4 +1,4 @@
-//! The physical optical model (DESIGN §6) against independent computations: filter fluxes
+//! The physical optical model (docs/design.md §6) against independent computations: filter fluxes
 //! by a brute-force trapezoid over frequency, the colour trends a blackbody must show
 //! (hotter is bluer, the Rayleigh–Jeans limit, red cold gas), the Rayleigh absorption
 //! ratios, linearity in density, and finiteness over the whole temperature and density

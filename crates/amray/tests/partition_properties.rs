@@ -1,4 +1,4 @@
-//! Partition invariants (DESIGN §4) on random hierarchies with mixed ratios: blocks are
+//! Partition invariants (docs/design.md §4) on random hierarchies with mixed ratios: blocks are
 //! disjoint, cover the domain, each is unrefined cells of one level inside one patch, and
 //! per-ray traversal visits blocks in increasing t with intervals that meet exactly.
 

@@ -1,4 +1,4 @@
-//! The physical transfer function through the CPU renderer (DESIGN §6): zero absorption
+//! The physical transfer function through the CPU renderer (docs/design.md §6): zero absorption
 //! gives exactly the emission-only image (the density's line integral coloured by the
 //! blackbody), absorption reddens transmitted light monotonically, and a uniform slab
 //! transmits exp(-κ_i L) in every channel.

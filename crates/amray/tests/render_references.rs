@@ -1,4 +1,4 @@
-//! Exact references for the CPU renderer (DESIGN §9), on random hierarchies with mixed
+//! Exact references for the CPU renderer (docs/design.md §9), on random hierarchies with mixed
 //! refinement ratios: column integrals, seamless constant fields, exp(−κL), exact
 //! trilinear integration of linear fields across patch and level boundaries, and
 //! convergence as the step shrinks.

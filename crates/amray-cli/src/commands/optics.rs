@@ -1,4 +1,4 @@
-//! `amray optics`: the pictures that show what the physical optical model (DESIGN §6)
+//! `amray optics`: the pictures that show what the physical optical model (docs/design.md §6)
 //! does, for the docs and for a quick look.
 //!
 //! - `--plot colors.png`: the normalised filter fluxes F̂_R, F̂_G, F̂_B of a blackbody

@@ -1,4 +1,4 @@
-//! Bricks (DESIGN §2, §5): per-block sample arrays with a ghost layer, so that sampling
+//! Bricks (docs/design.md §2, §5): per-block sample arrays with a ghost layer, so that sampling
 //! inside a block never looks outside its own array and no seam appears at patch or
 //! level boundaries.
 //!

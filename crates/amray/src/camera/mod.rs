@@ -1,4 +1,4 @@
-//! Cameras (DESIGN §8, yt's Camera/Lens split): where the viewer is, and the lens that
+//! Cameras (docs/design.md §8, yt's Camera/Lens split): where the viewer is, and the lens that
 //! turns a pixel into a ray. Axis-aligned presets are oriented like yt's projections.
 
 mod path;

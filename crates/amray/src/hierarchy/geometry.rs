@@ -1,5 +1,5 @@
 //! Physical geometry of the domain: where level 0's index box sits in space, and how
-//! cell spacing follows from the refinement ratios (DESIGN §3).
+//! cell spacing follows from the refinement ratios (docs/design.md §3).
 
 use serde::{Deserialize, Serialize};
 

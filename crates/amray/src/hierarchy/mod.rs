@@ -1,4 +1,4 @@
-//! The AMR hierarchy (DESIGN §3): levels of disjoint patches, per-level refinement
+//! The AMR hierarchy (docs/design.md §3): levels of disjoint patches, per-level refinement
 //! ratios, the domain geometry, and named scalar fields behind a lazy [`FieldSource`].
 //!
 //! A [`Hierarchy`] can only be made by [`Hierarchy::new`], which checks every structural

@@ -1,5 +1,5 @@
 //! Rendered images: linear, unclamped float radiance plus per-channel transmittance per
-//! pixel (DESIGN §5), row 0 at the top. Tone mapping happens only when writing 8-bit files.
+//! pixel (docs/design.md §5), row 0 at the top. Tone mapping happens only when writing 8-bit files.
 //!
 //! Output: [`write_image`] picks the format from the extension; [`write_png`] (tone-mapped
 //! 8-bit, see [`ToneMap`]), [`write_exr`] (float radiance and transmittance) and

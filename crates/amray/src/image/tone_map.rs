@@ -1,5 +1,5 @@
 //! Tone mapping: turning linear, unclamped radiance plus transmittance into 8-bit display
-//! colour (DESIGN §5). This is the only place where exposure, background colour and the
+//! colour (docs/design.md §5). This is the only place where exposure, background colour and the
 //! sRGB transfer curve are applied; float outputs (EXR, NPY) never see them.
 
 use rayon::prelude::*;

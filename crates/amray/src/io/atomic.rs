@@ -1,5 +1,5 @@
 //! Atomic output: write to a temporary sibling, then rename, so an interrupted run never
-//! leaves a half-written file or directory behind (DESIGN §8).
+//! leaves a half-written file or directory behind (docs/design.md §8).
 
 use std::fs;
 use std::path::{Path, PathBuf};

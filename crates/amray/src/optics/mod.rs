@@ -1,4 +1,4 @@
-//! Optics (DESIGN §5–6): how sampled field values become emission ε and extinction κ
+//! Optics (docs/design.md §5–6): how sampled field values become emission ε and extinction κ
 //! per colour channel. [`TransferFunction`] is what the user describes (and what scene
 //! files hold); [`Optics`] is its compiled, table-driven form that renderers evaluate.
 

@@ -53,7 +53,7 @@ impl Default for ColormapTf {
 
 /// What a sampled value contributes to a ray.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum TransferFunction {
     /// Emission equals the field value in every channel, no absorption: the image is the
     /// line integral of the field, like yt's projections.

@@ -1,4 +1,4 @@
-//! The partition (DESIGN §4, paper §4.1 after Kähler & Hege 2002): the domain split into
+//! The partition (docs/design.md §4, paper §4.1 after Kähler & Hege 2002): the domain split into
 //! disjoint blocks, each made only of unrefined cells of one level inside one patch,
 //! arranged in a kD-tree that yields a front-to-back order for any viewpoint.
 //!

@@ -1,4 +1,4 @@
-//! Renderers (DESIGN §7). The CPU renderer is the reference every other backend is
+//! Renderers (docs/design.md §7). The CPU renderer is the reference every other backend is
 //! measured against; [`CpuRenderer`] keeps its per-dataset state across frames.
 
 pub mod bench_view;

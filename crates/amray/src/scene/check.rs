@@ -46,6 +46,15 @@ impl From<Invalid> for Error {
 
 type Checked = std::result::Result<(), Invalid>;
 
+/// `v` as a user would write it: `1e-300`, not three hundred zeros.
+fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// `v` is finite and `> 0`.
 fn positive(key: &'static str, v: f64, what: &str) -> Checked {
     if v.is_finite() && v > 0.0 {
@@ -133,9 +142,10 @@ impl RenderOptions {
             return Err(Invalid::new(
                 "render.step",
                 format!(
-                    "the step (in units of each level's cell size) must be in [{}, {}], got {s}",
+                    "the step (in units of each level's cell size) must be in [{}, {}], got {}",
                     Self::MIN_STEP,
-                    Self::MAX_STEP
+                    Self::MAX_STEP,
+                    number(s)
                 ),
             ));
         }
@@ -389,5 +399,128 @@ impl Scene {
             })?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optics::Gaussian;
+
+    /// A valid scene (as `for_dataset` makes) changed by `edit`: the key it breaks.
+    fn broken_key(edit: impl FnOnce(&mut Scene)) -> Option<&'static str> {
+        let h = crate::synth::Preset::Data1
+            .generate(&crate::synth::SynthOptions::default())
+            .unwrap();
+        let mut scene = Scene::for_dataset(&h, DataSource::synth("data1", None));
+        scene.check(&Provenance::defaults()).unwrap();
+        edit(&mut scene);
+        let parts: [&dyn Fn() -> std::result::Result<(), Invalid>; 6] = [
+            &|| scene.data.check(),
+            &|| scene.image.check(),
+            &|| scene.camera.check(),
+            &|| scene.transfer_function.check(),
+            &|| scene.render.check(),
+            &|| scene.tone_map.check(),
+        ];
+        parts.iter().find_map(|c| c().err()).map(|e| e.key)
+    }
+
+    fn colormap(s: &mut Scene) -> &mut ColormapTf {
+        match &mut s.transfer_function {
+            TransferFunction::Colormap(c) => c,
+            _ => unreachable!("the default transfer function is a colormap"),
+        }
+    }
+
+    #[test]
+    fn each_broken_rule_names_its_key() {
+        let cases: Vec<(&str, Box<dyn FnOnce(&mut Scene)>)> = vec![
+            ("image.width", Box::new(|s| s.image.width = 1_000_000_000)),
+            (
+                "image",
+                Box::new(|s| (s.image.width, s.image.height) = (16_384, 16_384)),
+            ),
+            ("render.step", Box::new(|s| s.render.step = 1e-300)),
+            ("render.step", Box::new(|s| s.render.step = f64::NAN)),
+            (
+                "render.termination",
+                Box::new(|s| s.render.termination = 2.0),
+            ),
+            ("tone_map.exposure", Box::new(|s| s.tone_map.exposure = 0.0)),
+            (
+                "tone_map.background",
+                Box::new(|s| s.tone_map.background = [f32::NAN; 3]),
+            ),
+            ("camera.up", Box::new(|s| s.camera.up = [0.0; 3])),
+            (
+                "camera.look_at",
+                Box::new(|s| s.camera.look_at = s.camera.position),
+            ),
+            (
+                "camera.lens.fov_y",
+                Box::new(|s| s.camera.lens = Lens::Perspective { fov_y: 180.0 }),
+            ),
+            (
+                "transfer_function.range",
+                Box::new(|s| colormap(s).range = Some([5.0, 1.0])),
+            ),
+            (
+                "transfer_function.range",
+                Box::new(|s| {
+                    colormap(s).range = Some([-1.0, 1.0]);
+                    colormap(s).scale = Scale::Log;
+                }),
+            ),
+            (
+                "transfer_function.opacity_scale",
+                Box::new(|s| colormap(s).opacity_scale = 0.0),
+            ),
+            (
+                "transfer_function.opacity.points",
+                Box::new(|s| colormap(s).opacity = Opacity::Linear { points: vec![] }),
+            ),
+            (
+                "transfer_function.opacity.gaussians",
+                Box::new(|s| {
+                    colormap(s).opacity = Opacity::Gaussians {
+                        gaussians: vec![Gaussian {
+                            center: 0.5,
+                            width: 0.0,
+                            height: 1.0,
+                        }],
+                    }
+                }),
+            ),
+            (
+                "transfer_function.colormap",
+                Box::new(|s| colormap(s).colormap = "nope".into()),
+            ),
+            ("data", Box::new(|s| s.data.path = Some("x".into()))),
+        ];
+        for (key, edit) in cases {
+            assert_eq!(broken_key(edit), Some(key));
+        }
+    }
+
+    #[test]
+    fn messages_name_the_setting_that_gave_the_value() {
+        let mut p = Provenance::file(std::path::Path::new("s.toml"));
+        let e = Invalid::new("render.step", "bad")
+            .into_error(&p)
+            .to_string();
+        assert_eq!(e, "s.toml, key render.step: bad");
+        p.set("render.step", "--step");
+        let e = Invalid::new("render.step", "bad")
+            .into_error(&p)
+            .to_string();
+        assert_eq!(e, "--step: bad");
+    }
+
+    #[test]
+    fn tiny_numbers_are_printed_as_written() {
+        assert_eq!(number(1e-300), "1e-300");
+        assert_eq!(number(0.5), "0.5");
+        assert_eq!(number(0.0), "0");
     }
 }

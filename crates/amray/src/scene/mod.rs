@@ -1,4 +1,4 @@
-//! Scene files (DESIGN §8): everything needed to reproduce an image — data, field,
+//! Scene files (docs/design.md §8): everything needed to reproduce an image — data, field,
 //! camera, image size, transfer function, sampling and tone mapping — as TOML that
 //! `amray render --scene` reads and `--save-scene` writes.
 
@@ -71,8 +71,24 @@ pub struct Scene {
 impl Scene {
     /// Parse a scene from TOML text; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &Path) -> Result<Scene> {
-        toml::from_str(text)
-            .map_err(|e| Error::format(origin, format!("not a valid scene file: {e}")))
+        let scene: Scene = toml::from_str(text)
+            .map_err(|e| Error::format(origin, format!("not a valid scene file: {e}")))?;
+        // serde's `deny_unknown_fields` does not reach the fieldless projection variant.
+        if scene.transfer_function == TransferFunction::Projection {
+            let table: toml::Table = toml::from_str(text)
+                .map_err(|e| Error::format(origin, format!("not a valid scene file: {e}")))?;
+            let tf = table.get("transfer_function").and_then(|t| t.as_table());
+            if let Some(key) = tf.and_then(|t| t.keys().find(|k| *k != "kind")) {
+                return Err(Error::format(
+                    origin,
+                    format!(
+                        "not a valid scene file: unknown key `{key}` in [transfer_function]: \
+                         a projection has no settings but `kind`"
+                    ),
+                ));
+            }
+        }
+        Ok(scene)
     }
 
     /// The scene as TOML text.
@@ -187,6 +203,21 @@ mod tests {
             Scene::from_toml(&p.to_toml(), Path::new("x.toml")).unwrap(),
             p
         );
+    }
+
+    #[test]
+    fn a_projection_takes_no_settings() {
+        let mut p = scene();
+        p.transfer_function = TransferFunction::Projection;
+        let text = p.to_toml().replace(
+            "kind = \"projection\"",
+            "kind = \"projection\"\nrange = [1, 2]",
+        );
+        let e = Scene::from_toml(&text, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("p.toml") && e.contains("`range`"), "{e}");
+        assert!(Scene::from_toml(&p.to_toml(), Path::new("p.toml")).is_ok());
     }
 
     #[test]

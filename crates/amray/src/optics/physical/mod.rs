@@ -1,4 +1,4 @@
-//! The physical optical model (paper §5.1, DESIGN §6): gas glows like a blackbody at its
+//! The physical optical model (paper §5.1, docs/design.md §6): gas glows like a blackbody at its
 //! temperature, seen through three photometric filters (Bessell 1990 UBVRI, default
 //! R, V, B for the red, green and blue channels), and absorbs like Rayleigh scattering,
 //! more in the blue, so cold dense gas reddens what lies behind it.

@@ -1,4 +1,4 @@
-//! The physical transfer function of the paper (§5.1, DESIGN §6): blackbody emission seen
+//! The physical transfer function of the paper (§5.1, docs/design.md §6): blackbody emission seen
 //! through three filters, and Rayleigh-like absorption that grows towards the blue.
 //!
 //! For the filter of channel `i` (wavelength λ_i, [`Filter::effective_wavelength_nm`]),

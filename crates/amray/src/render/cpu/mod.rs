@@ -1,4 +1,4 @@
-//! The CPU ray caster (DESIGN §5, §7): rayon over tiles of pixels, per-ray kD-tree
+//! The CPU ray caster (docs/design.md §5, §7): rayon over tiles of pixels, per-ray kD-tree
 //! traversal, per-level steps with an exact last interval, early termination and
 //! block-level empty-space skipping. Output is deterministic: every pixel is computed
 //! independently of how tiles are scheduled.
