@@ -6,7 +6,7 @@
 //! octave, no permutation table, no allocation, no sum over Fourier modes.
 
 /// One octave of gradient noise (Perlin's "improved noise"): smooth, zero at lattice
-/// points, values within about ±1 with a standard deviation near [`OCTAVE_STD`].
+/// points, values within about ±1 with a standard deviation near `OCTAVE_STD`.
 #[inline]
 pub fn gradient(p: [f64; 3], seed: u32) -> f64 {
     let (ix, iy, iz) = (floor(p[0]), floor(p[1]), floor(p[2]));
