@@ -192,6 +192,20 @@ impl Camera {
         finite3("camera.position", self.position, "the camera position")?;
         finite3("camera.look_at", self.look_at, "the look-at point")?;
         finite3("camera.up", self.up, "the up vector")?;
+        let distance = (0..3)
+            .map(|a| (self.look_at[a] - self.position[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if !distance.is_finite() {
+            return Err(Invalid::new(
+                "camera.look_at",
+                format!(
+                    "the look-at point {:?} is too far from the camera position {:?} (the \
+                     distance overflows)",
+                    self.look_at, self.position
+                ),
+            ));
+        }
         if self.position == self.look_at {
             return Err(Invalid::new(
                 "camera.look_at",
