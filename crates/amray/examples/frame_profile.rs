@@ -5,7 +5,7 @@
 //! (samples taken over lanes marched) for several packet shapes.
 //!
 //! `cargo run --release -p amray --example frame_profile [data1|data2|data3] [N]
-//!  [rays|samples|scalar] [--packets]`
+//!  [rays|scalar] [--packets]`
 
 use amray::camera::Camera;
 use amray::partition::Partition;
@@ -20,9 +20,8 @@ fn main() -> amray::Result<()> {
         .map_or(3, |n| n.parse().expect("N must be an integer"));
     let kernel = match args.get(2).map(String::as_str) {
         None | Some("rays") => Kernel::Rays,
-        Some("samples") => Kernel::Samples,
         Some("scalar") => Kernel::Scalar,
-        Some(other) => panic!("unknown loop {other}: rays, samples or scalar"),
+        Some(other) => panic!("unknown loop {other}: rays or scalar"),
     };
     let h = preset.generate(&SynthOptions::default())?;
     let renderer = CpuRenderer::new(&h, "density")?;

@@ -1,5 +1,8 @@
-//! The CPU renderer's loops (packets of eight rays, packets of eight samples of one ray,
-//! and one sample at a time) give bit-identical images: every transfer function,
+//! The CPU renderer's loops (ray packets: eight rays at a time, and one ray and one
+//! sample at a time) give bit-identical images, and a renderer that keeps the
+//! classification of its bricks across frames gives a fresh renderer's images whatever
+//! it rendered before (so no frame sees another transfer function's invisible
+//! macrocells). The loops are compared on every transfer function,
 //! reconstruction, centering, camera (the eye outside or inside the domain), with and
 //! without empty-space skipping and early termination.
 
@@ -10,7 +13,7 @@ use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, Kernel, RenderOptions};
 use amray::testing::{analytic_hierarchy, random_desc};
-use amray::{Centering, Hierarchy};
+use amray::{Centering, Hierarchy, Image};
 
 fn hierarchy(seed: u64, centering: Centering) -> Hierarchy {
     let mut d = random_desc(seed, 3, centering);
@@ -98,24 +101,22 @@ fn packet_and_scalar_loops_give_identical_images() {
                         let bits = |v: &[[f32; 3]]| -> Vec<u32> {
                             v.iter().flatten().map(|x| x.to_bits()).collect()
                         };
-                        for kernel in [Kernel::Rays, Kernel::Samples] {
-                            let (packets, _) = render(kernel);
-                            let what = format!(
-                                "{kernel:?}: seed {seed} {tf:?} {interpolation:?} \
-                                 skip {skip_empty} termination {termination}"
-                            );
-                            let (got, want) = (packets.radiance(), scalar.radiance());
-                            assert_eq!(bits(got), bits(want), "{what}");
-                            let (got, want) = (packets.transmittance(), scalar.transmittance());
-                            assert_eq!(bits(got), bits(want), "{what}");
-                            compared += 1;
-                        }
+                        let (packets, _) = render(Kernel::Rays);
+                        let what = format!(
+                            "seed {seed} {tf:?} {interpolation:?} \
+                             skip {skip_empty} termination {termination}"
+                        );
+                        let (got, want) = (packets.radiance(), scalar.radiance());
+                        assert_eq!(bits(got), bits(want), "{what}");
+                        let (got, want) = (packets.transmittance(), scalar.transmittance());
+                        assert_eq!(bits(got), bits(want), "{what}");
+                        compared += 1;
                     }
                 }
             }
         }
     }
-    assert_eq!(compared, 3 * 3 * 3 * 2 * 3 * 2);
+    assert_eq!(compared, 3 * 3 * 3 * 2 * 3);
 }
 
 fn is_avx2() -> bool {
@@ -123,4 +124,75 @@ fn is_avx2() -> bool {
     return std::is_x86_feature_detected!("avx2");
     #[cfg(not(target_arch = "x86_64"))]
     return false;
+}
+
+/// A colormap visible only over `[from, to]` of the range: two of them with disjoint
+/// visible ranges each skip what the other draws.
+fn visible_between(from: f64, to: f64) -> TransferFunction {
+    TransferFunction::Colormap(ColormapTf {
+        colormap: "viridis".into(),
+        scale: Scale::Linear,
+        range: None,
+        opacity: Opacity::Linear {
+            points: vec![
+                [0.0, 0.0],
+                [from, 0.0],
+                [from + 0.01, 0.5],
+                [to - 0.01, 0.5],
+                [to, 0.0],
+                [1.0, 0.0],
+            ],
+        },
+        opacity_scale: 5.0,
+    })
+}
+
+fn bits(img: &Image) -> Vec<u32> {
+    let (r, t) = (img.radiance(), img.transmittance());
+    r.iter().chain(t).flatten().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn alternating_transfer_functions_render_as_a_fresh_renderer_does() {
+    let h = hierarchy(7, Centering::Cell);
+    let kept = CpuRenderer::new(&h, "density").unwrap();
+    let low = visible_between(0.0, 0.3);
+    let high = visible_between(0.4, 1.0);
+    let physical = transfer_functions()
+        .pop()
+        .expect("the physical model is last");
+    let g = h.geometry();
+    let cameras = [Camera::overview(g, 40.0), Camera::axis_view(Axis::Z, g)];
+    let opts = RenderOptions::default();
+    let mut images = Vec::new();
+    for (tf, camera) in [
+        (&low, &cameras[0]),
+        (&high, &cameras[0]),
+        (&low, &cameras[0]),
+        (&low, &cameras[1]),
+        (&physical, &cameras[1]),
+        (&high, &cameras[1]),
+        (&low, &cameras[0]),
+    ] {
+        let (img, stats) = kept
+            .render(camera, 31, 27, &kept.optics(tf).unwrap(), &opts)
+            .unwrap();
+        let fresh = CpuRenderer::new(&h, "density").unwrap();
+        let (want, want_stats) = fresh
+            .render(camera, 31, 27, &fresh.optics(tf).unwrap(), &opts)
+            .unwrap();
+        assert_eq!(bits(&img), bits(&want), "{tf:?} {camera:?}");
+        assert_eq!(
+            (stats.samples, stats.skipped),
+            (want_stats.samples, want_stats.skipped)
+        );
+        images.push((bits(&img), stats));
+    }
+    // The two colormaps draw different, non-empty images: each one's classification
+    // makes invisible what the other draws, so a stale one would have changed them.
+    assert_ne!(images[0].0, images[1].0);
+    for (image, stats) in &images[..2] {
+        assert!(stats.samples > 0, "{stats:?}");
+        assert!(image.iter().any(|&b| b != 0 && f32::from_bits(b) != 1.0));
+    }
 }

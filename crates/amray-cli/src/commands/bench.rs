@@ -79,9 +79,6 @@ struct PresetResult {
     scalar_fps: f64,
     /// `fps / scalar_fps`: what the packet loop gains over it in this run.
     packets_speedup: f64,
-    /// The colormap frames again with one ray at a time, eight of its samples per
-    /// packet (`Kernel::Samples`, the default loop before ray packets).
-    samples_fps: f64,
     /// The CPU sample loop `fps` was measured with.
     kernel: &'static str,
 }
@@ -125,13 +122,8 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 "", r.physical_fps, r.physical_msamples_per_s, r.physical_cost_ratio
             );
             println!(
-                "{:<6} {} {:.2}x the scalar loop ({:.2} fps), {:.2}x sample packets ({:.2} fps)",
-                "",
-                r.kernel,
-                r.packets_speedup,
-                r.scalar_fps,
-                r.fps / r.samples_fps,
-                r.samples_fps
+                "{:<6} {} {:.2}x the scalar loop ({:.2} fps)",
+                "", r.kernel, r.packets_speedup, r.scalar_fps
             );
         }
         results.push(r);
@@ -222,18 +214,12 @@ fn bench_preset(preset: Preset, args: &BenchArgs, opts: &RenderOptions) -> Resul
         ..*opts
     };
     let (s_seconds, _) = time_frames(&optics, &scalar, args.frames)?;
-    let one_ray = RenderOptions {
-        kernel: Kernel::Samples,
-        ..*opts
-    };
-    let (sp_seconds, _) = time_frames(&optics, &one_ray, args.frames)?;
     Ok(PresetResult {
         physical_fps: args.frames as f64 / p_seconds,
         physical_msamples_per_s: p_samples as f64 / p_seconds / 1e6,
         physical_cost_ratio: cost_ratio,
         scalar_fps: args.frames as f64 / s_seconds,
         packets_speedup: s_seconds / seconds,
-        samples_fps: args.frames as f64 / sp_seconds,
         kernel: amray::render::cpu::packet_kernel_name(),
         preset: preset.name(),
         patches: h.num_patches(),

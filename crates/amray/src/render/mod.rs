@@ -2,6 +2,7 @@
 //! measured against; [`CpuRenderer`] keeps its per-dataset state across frames.
 
 pub mod bench_view;
+mod classes;
 pub mod cpu;
 mod options;
 mod renderer;

@@ -17,14 +17,12 @@ pub enum Interpolation {
 /// against the other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// Packets of eight neighbouring rays (4×2 pixels) traversed and marched together,
-    /// one ray per AVX2 lane, where the CPU has AVX2; blocks a packet cannot take are
-    /// marched ray by ray as [`Kernel::Samples`].
+    /// Ray packets: eight neighbouring rays (4×2 pixels) traversed and marched
+    /// together, one ray per AVX2 lane, where the CPU has AVX2; blocks a packet cannot
+    /// take are marched ray by ray as [`Kernel::Scalar`]. Without AVX2, the same as
+    /// [`Kernel::Scalar`].
     #[default]
     Rays,
-    /// One ray at a time, eight of its samples per packet with AVX2 where the CPU has
-    /// it, else one at a time.
-    Samples,
     /// One ray and one sample at a time (the reference loop).
     Scalar,
 }

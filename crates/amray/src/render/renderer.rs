@@ -1,11 +1,13 @@
-//! A long-lived CPU renderer for one hierarchy: the partition is built once, and the
+//! A long-lived CPU renderer for one hierarchy: the partition is built once, the
 //! bricks of each field (in each value space) the first time a transfer function needs
-//! them, so that camera, transfer function and sampling may change every frame without
-//! rebuilding anything.
+//! them, and the classification of the bricks under a transfer function once per
+//! transfer function (see `classes`), so that camera and sampling may change every
+//! frame without rebuilding anything.
 
 use std::sync::OnceLock;
 
-use super::cpu::{self, Volume};
+use super::classes::ClassCache;
+use super::cpu::{self, Classification, Volume};
 use super::{RenderOptions, RenderStats};
 use crate::brick::Bricks;
 use crate::camera::Camera;
@@ -22,6 +24,8 @@ pub struct CpuRenderer {
     field: usize,
     /// Per field: bricks of its own values and of their `log10`, made on first use.
     cache: Vec<[OnceLock<Bricks>; 2]>,
+    /// Which parts of the bricks recent transfer functions make invisible.
+    classes: ClassCache,
     domain_length: f64,
     /// Seconds spent building the kD-tree.
     pub partition_seconds: f64,
@@ -42,6 +46,7 @@ impl CpuRenderer {
             partition,
             field: index,
             cache: h.fields().iter().map(|_| Default::default()).collect(),
+            classes: ClassCache::default(),
             domain_length,
             partition_seconds,
             brick_seconds: 0.0,
@@ -95,10 +100,19 @@ impl CpuRenderer {
     /// [`CpuRenderer::optics`] may name bricks not built yet; then the renderer's own
     /// field is returned.
     pub fn bricks(&self, optics: &Optics) -> &Bricks {
-        let field = self.primary_field(optics);
-        self.field_bricks(field, optics.value_space())
-            .or_else(|_| self.field_bricks(self.field, optics.value_space()))
-            .unwrap_or_else(|_| self.cache[self.field][0].get().expect("built in new"))
+        self.primary(optics).1
+    }
+
+    /// [`CpuRenderer::bricks`] with the field and value space they are the bricks of.
+    fn primary(&self, optics: &Optics) -> ((usize, ValueSpace), &Bricks) {
+        let space = optics.value_space();
+        for field in [self.primary_field(optics), self.field] {
+            if let Ok(b) = self.field_bricks(field, space) {
+                return ((field, space), b);
+            }
+        }
+        let linear = self.cache[self.field][0].get().expect("built in new");
+        ((self.field, ValueSpace::Linear), linear)
     }
 
     /// The bricks of the second field `optics` samples, if it samples two.
@@ -156,12 +170,69 @@ impl CpuRenderer {
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<(Image, RenderStats)> {
         let frame = camera.frame(width, height)?;
-        let volume = Volume::with_secondary(
+        let volume = self.volume(optics)?;
+        Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
+    }
+
+    /// What `optics` draw, with the classification kept for them if there is one.
+    fn volume<'a>(&'a self, optics: &'a Optics) -> Result<Volume<'a>> {
+        let (key, bricks) = self.primary(optics);
+        let classes = self.classes.get_or_build(key, optics, || {
+            Classification::new(&self.partition, bricks, optics)
+        });
+        Volume::with_classification(
             &self.partition,
-            self.bricks(optics),
+            bricks,
             self.secondary_bricks(optics),
             optics,
-        )?;
-        Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
+            classes,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::Centering;
+    use crate::optics::{ColormapTf, Opacity, Scale};
+    use crate::testing::{analytic_hierarchy, random_desc};
+
+    fn colormap(opacity_scale: f64) -> TransferFunction {
+        TransferFunction::Colormap(ColormapTf {
+            colormap: "inferno".into(),
+            scale: Scale::Log,
+            range: None,
+            opacity: Opacity::Linear {
+                points: vec![[0.0, 0.0], [0.5, 0.0], [1.0, 1.0]],
+            },
+            opacity_scale,
+        })
+    }
+
+    #[test]
+    fn a_classification_is_reused_for_equal_optics_only() {
+        let mut d = random_desc(2, 3, Centering::Cell);
+        d.fields = vec!["density".into()];
+        let h = analytic_hierarchy(d, vec![Arc::new(|x, _| 1.0 + x[0] * x[1] + x[2])]).unwrap();
+        let r = CpuRenderer::new(&h, "density").unwrap();
+        let a = r.optics(&colormap(4.0)).unwrap();
+        let b = r.optics(&colormap(8.0)).unwrap();
+        let classes = |o: &Optics| r.volume(o).unwrap().classes;
+        let first = classes(&a);
+        // Compiled again, equal by value: the same classification.
+        let recompiled = r.optics(&colormap(4.0)).unwrap();
+        assert!(Arc::ptr_eq(&first, &classes(&recompiled)));
+        let other = classes(&b);
+        assert!(!Arc::ptr_eq(&first, &other));
+        // Both kept: back to the first, then the second, without a rebuild.
+        assert!(Arc::ptr_eq(&first, &classes(&a)));
+        assert!(Arc::ptr_eq(&other, &classes(&b)));
+        // Other bricks (the projection samples linear values, the colormap log10 ones):
+        // another classification.
+        let projection = classes(&Optics::Projection);
+        assert!(!Arc::ptr_eq(&first, &projection));
+        assert_eq!(projection.invisible.len(), first.invisible.len());
     }
 }

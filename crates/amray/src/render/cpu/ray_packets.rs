@@ -1,23 +1,30 @@
-//! [`Kernel::Rays`](crate::render::Kernel::Rays): packets of eight neighbouring camera rays
-//! (4×2 pixels) traversed together ([`Partition::traverse_packet`]) and marched through
-//! each block together on AVX2, one ray per lane. A packet pays for one walk down the
+//! [`Kernel::Rays`](crate::render::Kernel::Rays): ray packets, eight neighbouring camera
+//! rays (4×2 pixels) traversed together ([`Partition::traverse_packet`]) and marched
+//! through each block together on AVX2, one ray per lane. A packet pays for one walk down the
 //! tree and one block set-up where one ray at a time paid for seven (the mean number of
 //! its rays crossing a block on data3), and compositing is per lane, in parallel.
 //!
 //! Each lane runs its own ray's samples with the scalar loop's operations in its order
-//! (the sample-packet kernel's lane code, `avx2`), so images are bit-identical to the
-//! scalar loop's. A lane without a sample at some step composites nothing (its lanes
+//! (the lane code of `lane_block`), so images are bit-identical to the scalar loop's. A lane without a sample at some step composites nothing (its lanes
 //! are blended out), and samples whose macrocell is invisible composite as the identity
 //! (zero emission, `e^0 = 1`) unless every lane's is, when the packet jumps the run.
+//!
+//! A block the lanes cannot take (a brick one sample across x, one too large for i32
+//! lane indices, a path of 2^24 samples or more, physical optics without temperature
+//! bricks) is marched ray by ray by the scalar loop. No block of the bench presets
+//! is one (0 such visits on data1..data3), so a faster fallback changed nothing:
+//! bench/cpu.md has the measurement that retired the eight-samples-per-ray loop.
 
 use std::arch::x86_64::*;
 
-use super::avx2::{
-    At, BrickLanes, LaneBlock, Segments, Shade, fetch, locate, look_up, shade_values,
+use super::Volume;
+use super::block::{BlockMarch, march_path};
+use super::lane_block::{
+    At, BrickLanes, LaneBlock, LaneShading, Segments, fetch, locate, look_up, shade_values,
 };
 use super::lanes::{emitted, exp_neg, gather, gather_edges, gather_rows, lerp, truncate};
 use super::lanes::{lanes, lanes_i32, load, splat};
-use super::{BlockMarch, Volume, march_path, ray_origin};
+use super::ray::ray_origin;
 use crate::camera::Frame;
 use crate::integrator::RayState;
 use crate::partition::{LaneMask, PACKET, PacketStack, RayPacket, Spans, lanes_of};
@@ -91,7 +98,11 @@ pub(super) fn cast_packet(
     let rays = unsafe { camera_rays(volume, frame, pixels) };
     let lanes = ((1u32 << pixels.len()) - 1) as LaneMask;
     let mut state = LaneRays::new();
-    let pruned: &[bool] = if opts.skip_empty { &volume.pruned } else { &[] };
+    let pruned: &[bool] = if opts.skip_empty {
+        &volume.classes.pruned
+    } else {
+        &[]
+    };
     let range = (0.0, f64::INFINITY);
     let PacketScratch {
         stack,
@@ -110,13 +121,13 @@ pub(super) fn cast_packet(
             if let Some(on) = march_lanes(volume, &blk, cells, lanes, path, &mut state, counters) {
                 return on;
             }
-            // The block is beyond the lanes' reach: one ray at a time.
+            // The block is beyond the lanes' reach: one ray at a time, scalar.
             let mut on = 0;
             for k in lanes_of(mask) {
                 let (o, d) = rays.ray(k);
                 let mut ray = state.get(k);
                 let path = blk.path(o, d, (spans.t0[k], spans.t1[k]));
-                let (taken, skipped) = march_path(volume, opts, &blk, &path, &mut ray);
+                let (taken, skipped) = march_path(volume, &blk, &path, &mut ray);
                 counters.0 += taken;
                 counters.1 += skipped;
                 state.set(k, &ray);
@@ -295,7 +306,7 @@ unsafe fn run<const NEAREST: bool>(
     p: &PathLanes,
     blk: &BlockMarch,
     b: &BrickLanes,
-    s: &Shade,
+    s: &LaneShading,
     mask: LaneMask,
     state: &mut LaneRays,
     counters: &mut (u64, u64),
@@ -421,29 +432,29 @@ unsafe fn run<const NEAREST: bool>(
             }
         }};
     }
-    // One loop per way of shading, each with a constant `Shade`, so that the shading
+    // One loop per way of shading, each with a constant `LaneShading`, so that the shading
     // of a step has no branches and the steps' instructions interleave.
     // `look_up!` relies on this function's own safety contract, and on `b` having more
     // than one sample across x (checked by `march_lanes`).
     match s {
-        Shade::Emit => march!(&Shade::Emit),
-        &Shade::Grey {
+        LaneShading::Emit => march!(&LaneShading::Emit),
+        &LaneShading::Grey {
             entries,
             lo,
             inv_span,
         } => {
-            let grey = Shade::Grey {
+            let grey = LaneShading::Grey {
                 entries,
                 lo,
                 inv_span,
             };
             march!(&grey)
         }
-        &Shade::Physical {
+        &LaneShading::Physical {
             optics,
             temperature,
         } => {
-            let physical = Shade::Physical {
+            let physical = LaneShading::Physical {
                 optics,
                 temperature,
             };

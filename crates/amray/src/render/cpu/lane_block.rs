@@ -1,32 +1,24 @@
-//! The block march of [`Path::run`] eight samples at a time on AVX2, chosen at run time
-//! when the CPU has it. Each lane computes its sample with the scalar path's operations
-//! in the scalar order (see `lanes`), and compositing stays sequential, so the image is
-//! bit-identical to the scalar march's; only the instruction count per sample changes.
-//!
-//! Samples inside a packet whose macrocell is invisible are computed rather than skipped:
-//! an invisible sample has zero emission and zero extinction, so it composites as the
-//! identity (`L + T·0`, `T·e^0 = T·1`) and the image is the same. Runs of invisible
-//! samples that start a packet are still jumped over as in the scalar march.
+//! A block visit in lane form ([`LaneBlock`]: the brick's shape for lane arithmetic and
+//! the shading) and the lane code both AVX2 loops share: [`locate`] eight samples, then
+//! the `fetch!`, `look_up!` and `shade_values!` macros, each lane with the scalar
+//! path's operations in the scalar order (see `lanes`), so that every lane's segment is
+//! bit for bit the scalar one.
 
 use std::arch::x86_64::*;
 
-use super::lanes::{
-    emitted, exp_neg, gather, gather_edges, gather_rows, lanes, lanes_i32, lerp, limit,
-    linear_index, splat, truncate,
-};
-use super::{BlockMarch, Path, Trilinear, Volume};
-use crate::integrator::RayState;
+use super::Volume;
+use super::block::BlockMarch;
+// The macros' bodies name the rest of `lanes` where they expand (`ray_packets`).
+use super::lanes::{limit, linear_index, splat, truncate};
+use super::reconstruct::Trilinear;
 use crate::optics::Optics;
 use crate::optics::physical::PhysicalOptics;
 
-/// Samples per packet.
-const WIDTH: usize = 8;
-
 /// A block visit in lane form: its brick's shape and its shading, the same for every
-/// ray crossing it (both packet loops start from this).
+/// ray crossing it (the ray-packet loop starts from this).
 pub(super) struct LaneBlock<'v> {
     pub brick: BrickLanes<'v>,
-    pub shade: Shade<'v>,
+    pub shade: LaneShading<'v>,
 }
 
 impl<'v> LaneBlock<'v> {
@@ -38,7 +30,7 @@ impl<'v> LaneBlock<'v> {
         if !std::is_x86_feature_detected!("avx2") || blk.values.len() >= (i32::MAX as usize) / 2 {
             return None;
         }
-        let shade = Shade::new(volume.optics, blk.secondary(volume), blk.values.len())?;
+        let shade = LaneShading::new(volume.optics, blk.secondary(volume), blk.values.len())?;
         // The bound every lane index relies on (see `BrickLanes`).
         assert_eq!(blk.values.len(), blk.dims[0] * blk.dims[1] * blk.dims[2]);
         let brick = BrickLanes::new(&Trilinear::new(blk.values, blk.dims));
@@ -46,34 +38,9 @@ impl<'v> LaneBlock<'v> {
     }
 }
 
-/// March one ray's `path` through `blk` with AVX2 packets, or `None` when this visit
-/// needs the scalar march (see [`LaneBlock::prepare`], or a path too long for sample
-/// numbers exact in f32).
-#[inline]
-pub(super) fn march(
-    volume: &Volume,
-    blk: &BlockMarch,
-    path: &Path,
-    ray: &mut RayState,
-) -> Option<(u64, u64)> {
-    if path.n >= 1 << 24 {
-        return None;
-    }
-    let LaneBlock { brick, shade } = LaneBlock::prepare(volume, blk)?;
-    // SAFETY: AVX2 is present (checked by `prepare`); `brick` indices stay inside the
-    // brick's values (and the same-length temperature array) by construction, see
-    // `BrickLanes`.
-    Some(unsafe {
-        if blk.nearest {
-            run::<true>(blk, path, &brick, &shade, ray)
-        } else {
-            run::<false>(blk, path, &brick, &shade, ray)
-        }
-    })
-}
-
-/// How samples shade, with the data each way needs.
-pub(super) enum Shade<'a> {
+/// How eight samples in lanes shade (the lane form of the scalar `SampleShader`s),
+/// with the data each way needs.
+pub(super) enum LaneShading<'a> {
     Emit,
     Grey {
         entries: &'a [f32],
@@ -86,19 +53,19 @@ pub(super) enum Shade<'a> {
     },
 }
 
-impl<'a> Shade<'a> {
+impl<'a> LaneShading<'a> {
     /// The shading of `optics` for a brick of `len` values, with the physical model's
     /// temperature bricks `secondary`; `None` if they are missing or do not match.
     pub(super) fn new(
         optics: &'a Optics,
         secondary: Option<&'a [f32]>,
         len: usize,
-    ) -> Option<Shade<'a>> {
+    ) -> Option<LaneShading<'a>> {
         Some(match optics {
-            Optics::Projection => Shade::Emit,
+            Optics::Projection => LaneShading::Emit,
             Optics::Table(t) => {
                 let (lo, inv_span) = t.mapping();
-                Shade::Grey {
+                LaneShading::Grey {
                     entries: t.entries().as_flattened(),
                     lo,
                     inv_span,
@@ -109,7 +76,7 @@ impl<'a> Shade<'a> {
                 if temperature.len() != len {
                     return None;
                 }
-                Shade::Physical {
+                LaneShading::Physical {
                     optics: p,
                     temperature,
                 }
@@ -123,7 +90,7 @@ impl<'a> Shade<'a> {
 /// limited to `[0, dims − 1]` and every lower corner to `dims − 2` (0 on one-sample
 /// axes, where the neighbour offset is 0), so every index read is below
 /// `dims[0]·dims[1]·dims[2] = values.len()`. The fields are read by the `fetch!` and
-/// `shade!` macros in the loops that use them; only [`BrickLanes::new`] makes one.
+/// `look_up!` macros; only [`BrickLanes::new`] makes one.
 pub(super) struct BrickLanes<'a> {
     pub values: &'a [f32],
     pub sy: i32,
@@ -181,7 +148,7 @@ pub(super) fn locate<const NEAREST: bool>(c: [__m256; 3], b: &BrickLanes) -> At 
 /// The reconstructed value of `values` (laid out as the brick `b`) at eight samples `at`
 /// located on it, for `NEAREST` or trilinear reconstruction; `pairs` when the brick has
 /// more than one sample across x (then its x-neighbours are adjacent and load as pairs).
-/// A macro, not a function: called four times in `shade`, a target-feature function
+/// A macro, not a function: called four times in a step, a target-feature function
 /// was left out of line, and the call (vectors passed through memory) cost more than
 /// the look-up.
 ///
@@ -216,8 +183,6 @@ pub(super) use fetch;
 pub(super) struct Segments {
     pub radiance: [__m256; 3],
     pub transmittance: [__m256; 3],
-    /// The same transmittance in every channel.
-    pub grey: bool,
 }
 
 /// The values eight located samples `at` shade from: the field's, and for the physical
@@ -228,12 +193,12 @@ pub(super) struct Segments {
 /// Safety: as `fetch!`, for the brick's values and the temperature bricks.
 macro_rules! look_up {
     ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr) => {{
-        let (s, b, at): (&Shade, &BrickLanes, &At) = ($s, $b, $at);
+        let (s, b, at): (&LaneShading, &BrickLanes, &At) = ($s, $b, $at);
         // SAFETY: forwarded from the caller.
         let v = unsafe { fetch!($nearest, $pairs, b.values, b, at) };
         let secondary = match s {
             // SAFETY: forwarded from the caller (same layout as the brick).
-            Shade::Physical { temperature, .. } => unsafe {
+            LaneShading::Physical { temperature, .. } => unsafe {
                 fetch!($nearest, $pairs, temperature, b, at)
             },
             _ => _mm256_setzero_ps(),
@@ -244,20 +209,20 @@ macro_rules! look_up {
 pub(super) use look_up;
 
 /// Shade eight samples, looked up as [`look_up!`] gives them, over length `dt`, as the
-/// scalar `Shade` impls do: `shade_values!(shade, values, dt)` gives the [`Segments`].
+/// scalar `SampleShader` impls do: `shade_values!(shade, values, dt)` gives the
+/// [`Segments`].
 /// A macro, as `fetch!` is: as a target-feature function it was left out of line once
 /// two loops called it, and passing the look-ups and segments through memory made the
 /// call a fifth of the shading time.
 macro_rules! shade_values {
     ($s:expr, $values:expr, $dt:expr) => {{
-        let (s, [v, log_t], dt): (&Shade, [__m256; 2], __m256) = ($s, $values, $dt);
+        let (s, [v, log_t], dt): (&LaneShading, [__m256; 2], __m256) = ($s, $values, $dt);
         match s {
-            Shade::Emit => Segments {
+            LaneShading::Emit => Segments {
                 radiance: [_mm256_mul_ps(v, dt); 3],
                 transmittance: [splat(1.0); 3],
-                grey: true,
             },
-            Shade::Grey {
+            LaneShading::Grey {
                 entries,
                 lo,
                 inv_span,
@@ -285,10 +250,9 @@ macro_rules! shade_values {
                         _mm256_mul_ps(b, w),
                     ],
                     transmittance: [tr; 3],
-                    grey: true,
                 }
             }
-            Shade::Physical { optics, .. } => {
+            LaneShading::Physical { optics, .. } => {
                 // `PhysicalOptics::eval`, `ColourTable::lookup` and `Segment::exact`.
                 let rho = _mm256_max_ps(v, _mm256_setzero_ps());
                 let rho = _mm256_min_ps(rho, splat(optics.density_limit()));
@@ -308,7 +272,6 @@ macro_rules! shade_values {
                 let mut out = Segments {
                     radiance: [_mm256_setzero_ps(); 3],
                     transmittance: [_mm256_setzero_ps(); 3],
-                    grey: false,
                 };
                 for (c, &kc) in k.iter().enumerate() {
                     let colour = lerp(rows[c], rows[c + 3], f);
@@ -325,147 +288,3 @@ macro_rules! shade_values {
     }};
 }
 pub(super) use shade_values;
-
-/// [`look_up!`] then [`shade_values!`]: `shade!(NEAREST, pairs, shade, brick, at, dt)`.
-///
-/// Safety: as `look_up!`.
-macro_rules! shade {
-    ($nearest:expr, $pairs:expr, $s:expr, $b:expr, $at:expr, $dt:expr) => {{
-        let s: &Shade = $s;
-        shade_values!(s, look_up!($nearest, $pairs, s, $b, $at), $dt)
-    }};
-}
-
-/// Composite the first `m` of eight segments in order, as `RayState::apply` does; true
-/// when the ray became opaque (then only the samples up to that one count).
-#[inline]
-#[target_feature(enable = "avx2")]
-fn composite(ray: &mut RayState, s: &Segments, m: usize, stop_below: f32, taken: &mut u64) -> bool {
-    let r = [
-        lanes(s.radiance[0]),
-        lanes(s.radiance[1]),
-        lanes(s.radiance[2]),
-    ];
-    // The ray in locals, written back once: stores to `ray` inside the loop would be
-    // kept, since `ray` may alias nothing the compiler can prove.
-    let mut l = ray.radiance;
-    let [a, b, c] = ray.transmittance;
-    let mut opaque = false;
-    if s.grey && a == b && b == c {
-        // One transmittance for all channels (grey extinction on a ray that has seen
-        // only grey extinction): the same products as three, a third of the work.
-        let t = lanes(s.transmittance[0]);
-        let mut tr = a;
-        for k in 0..m {
-            l[0] += tr * r[0][k];
-            l[1] += tr * r[1][k];
-            l[2] += tr * r[2][k];
-            tr *= t[k];
-            *taken += 1;
-            if tr < stop_below {
-                opaque = true;
-                break;
-            }
-        }
-        ray.transmittance = [tr; 3];
-    } else {
-        let t = [
-            lanes(s.transmittance[0]),
-            lanes(s.transmittance[1]),
-            lanes(s.transmittance[2]),
-        ];
-        let mut tr = [a, b, c];
-        for k in 0..m {
-            for c in 0..3 {
-                l[c] += tr[c] * r[c][k];
-                tr[c] *= t[c][k];
-            }
-            *taken += 1;
-            let most = if tr[0] > tr[1] { tr[0] } else { tr[1] };
-            if (if most > tr[2] { most } else { tr[2] }) < stop_below {
-                opaque = true;
-                break;
-            }
-        }
-        ray.transmittance = tr;
-    }
-    ray.radiance = l;
-    opaque
-}
-
-/// Sample positions and lengths of samples `i..i + 8` of the block, as `Path::run` computes
-/// them: `start + k·step` over `h` for `k < n − 1`, then the exact last interval.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn packet(p: &Path, i: u64) -> ([__m256; 3], __m256) {
-    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    let k = _mm256_add_epi32(_mm256_set1_epi32(i as i32), lane);
-    let f = _mm256_cvtepi32_ps(k);
-    let last = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, _mm256_set1_epi32(p.n as i32 - 1)));
-    let mut c = [_mm256_setzero_ps(); 3];
-    for (a, c) in c.iter_mut().enumerate() {
-        let regular = _mm256_add_ps(splat(p.start[a]), _mm256_mul_ps(f, splat(p.step[a])));
-        *c = _mm256_blendv_ps(regular, splat(p.last_mid[a]), last);
-    }
-    (c, _mm256_blendv_ps(splat(p.h), splat(p.last_dt), last))
-}
-
-/// Lane 0 of three integer vectors.
-#[inline]
-#[target_feature(enable = "avx2")]
-fn first_corner(q: &[__m256i; 3]) -> [usize; 3] {
-    [
-        _mm256_cvtsi256_si32(q[0]) as usize,
-        _mm256_cvtsi256_si32(q[1]) as usize,
-        _mm256_cvtsi256_si32(q[2]) as usize,
-    ]
-}
-
-/// [`Path::run`] with packets of eight samples; the exact last interval is a lane of the
-/// last packet.
-///
-/// # Safety
-/// `b` must describe `blk.values`, and a physical `s`'s temperature must have its length.
-#[target_feature(enable = "avx2")]
-unsafe fn run<const NEAREST: bool>(
-    blk: &BlockMarch,
-    p: &Path,
-    b: &BrickLanes,
-    s: &Shade,
-    ray: &mut RayState,
-) -> (u64, u64) {
-    let skip = &blk.skip;
-    let bias = if NEAREST { 0.5 } else { 0.0 };
-    let (mut taken, mut skipped) = (0, 0);
-    let full = p.n - 1;
-    let mut i = 0;
-    while i < p.n {
-        let (c, dt) = packet(p, i);
-        let at = locate::<NEAREST>(c, b);
-        if let Some(m) = skip.invisible_cell(first_corner(&at.q)) {
-            let jump = if i < full {
-                let c0 = [
-                    _mm256_cvtss_f32(c[0]),
-                    _mm256_cvtss_f32(c[1]),
-                    _mm256_cvtss_f32(c[2]),
-                ];
-                (1 + skip.run_length(c0, m, bias, p.step)).min(full - i)
-            } else {
-                1
-            };
-            skipped += jump;
-            i += jump;
-            continue;
-        }
-        let m = (p.n - i).min(WIDTH as u64) as usize;
-        // `shade!`'s look-ups rely on this function's own safety contract.
-        let segments = shade!(NEAREST, b.offsets[1] == 1, s, b, &at, dt);
-        // A test after the last sample too, unlike `Path::run`: the ray is opaque either
-        // way and the block ends there, so the image is the same.
-        if composite(ray, &segments, m, blk.stop_below, &mut taken) {
-            break;
-        }
-        i += m as u64;
-    }
-    (taken, skipped)
-}

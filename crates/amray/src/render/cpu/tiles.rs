@@ -1,0 +1,142 @@
+//! The image as tiles of 16×16 pixels rendered in parallel with rayon, each tile as ray
+//! packets of 4×2 pixels where the CPU has AVX2 and the default loop is chosen, else ray
+//! by ray; then the tiles copied into the image.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use super::Volume;
+use super::ray::cast;
+#[cfg(target_arch = "x86_64")]
+use super::ray_packets;
+use crate::Image;
+use crate::camera::Frame;
+use crate::integrator::RayState;
+use crate::render::{RenderOptions, RenderStats};
+
+const TILE: u32 = 16;
+
+/// What the default loop ([`Kernel::Rays`](crate::render::Kernel::Rays)) runs on this CPU:
+/// `"avx2 ray packets"` (eight rays at a time) or `"scalar"`.
+pub fn packet_kernel_name() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return "avx2 ray packets";
+    }
+    "scalar"
+}
+
+/// Render `volume` through `frame`.
+pub fn render(volume: &Volume, frame: &Frame, opts: &RenderOptions) -> (Image, RenderStats) {
+    render_with_progress(volume, frame, opts, &|_, _| {})
+}
+
+/// Render `volume` through `frame`, calling `progress(done, total)` (in tiles) as tiles
+/// finish, from whichever thread finished them.
+pub fn render_with_progress(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> (Image, RenderStats) {
+    let start = std::time::Instant::now();
+    let (w, h) = (frame.width(), frame.height());
+    let tiles_x = w.div_ceil(TILE);
+    let tiles_y = h.div_ceil(TILE);
+    let total = (tiles_x * tiles_y) as u64;
+    let done = AtomicU64::new(0);
+    let tiles: Vec<(Vec<RayState>, u64, u64)> = (0..tiles_x * tiles_y)
+        .into_par_iter()
+        .map(|t| {
+            let tile = render_tile(
+                volume,
+                frame,
+                opts,
+                (t % tiles_x) * TILE,
+                (t / tiles_x) * TILE,
+            );
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            tile
+        })
+        .collect();
+    // Tiles cover every pixel, so both images start as zeros (pages the allocator
+    // hands out zeroed) and are filled a row of tiles per task: a serial copy and its
+    // page faults had cost 8% of a two-thread data1 frame.
+    let n = w as usize * h as usize;
+    let mut radiance = vec![[0.0; 3]; n];
+    let mut transmittance = vec![[0.0; 3]; n];
+    let band = (TILE * w) as usize;
+    radiance
+        .par_chunks_mut(band)
+        .zip(transmittance.par_chunks_mut(band))
+        .enumerate()
+        .for_each(|(ty, (radiance, transmittance))| {
+            let row = &tiles[ty * tiles_x as usize..][..tiles_x as usize];
+            for (tx, (states, ..)) in row.iter().enumerate() {
+                let x0 = tx as u32 * TILE;
+                let tw = TILE.min(w - x0);
+                for (i, s) in states.iter().enumerate() {
+                    let (x, y) = (x0 + i as u32 % tw, i as u32 / tw);
+                    let p = y as usize * w as usize + x as usize;
+                    radiance[p] = s.radiance;
+                    transmittance[p] = s.transmittance;
+                }
+            }
+        });
+    let mut stats = RenderStats::default();
+    for (_, samples, skipped) in &tiles {
+        stats.samples += samples;
+        stats.skipped += skipped;
+    }
+    stats.seconds = start.elapsed().as_secs_f64();
+    (Image::from_parts(w, h, radiance, transmittance), stats)
+}
+
+fn render_tile(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    x0: u32,
+    y0: u32,
+) -> (Vec<RayState>, u64, u64) {
+    let x1 = (x0 + TILE).min(frame.width());
+    let y1 = (y0 + TILE).min(frame.height());
+    let (tw, th) = (x1 - x0, y1 - y0);
+    let mut out = Vec::with_capacity((tw * th) as usize);
+    let mut counters = (0u64, 0u64);
+    #[cfg(target_arch = "x86_64")]
+    if opts.kernel == crate::render::Kernel::Rays && std::is_x86_feature_detected!("avx2") {
+        let (pw, ph) = ray_packets::PACKET_SIZE;
+        out.resize((tw * th) as usize, RayState::default());
+        let mut pixels = Vec::with_capacity((pw * ph) as usize);
+        let mut scratch = ray_packets::PacketScratch::new(volume);
+        for py in (y0..y1).step_by(ph as usize) {
+            for px in (x0..x1).step_by(pw as usize) {
+                pixels.clear();
+                for y in py..(py + ph).min(y1) {
+                    pixels.extend((px..(px + pw).min(x1)).map(|x| (x, y)));
+                }
+                let states = ray_packets::cast_packet(
+                    volume,
+                    frame,
+                    opts,
+                    &pixels,
+                    &mut scratch,
+                    &mut counters,
+                );
+                for (&(x, y), s) in pixels.iter().zip(states) {
+                    out[((y - y0) * tw + (x - x0)) as usize] = s;
+                }
+            }
+        }
+        return (out, counters.0, counters.1);
+    }
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
+            out.push(cast(volume, frame, opts, o, d, &mut counters));
+        }
+    }
+    (out, counters.0, counters.1)
+}
