@@ -156,8 +156,8 @@ fn bits(img: &Image) -> Vec<u32> {
 fn alternating_transfer_functions_render_as_a_fresh_renderer_does() {
     let h = hierarchy(7, Centering::Cell);
     let kept = CpuRenderer::new(&h, "density").unwrap();
-    let low = visible_between(0.0, 0.3);
-    let high = visible_between(0.4, 1.0);
+    let low = visible_between(0.0, 0.15);
+    let high = visible_between(0.8, 1.0);
     let physical = transfer_functions()
         .pop()
         .expect("the physical model is last");
@@ -186,13 +186,26 @@ fn alternating_transfer_functions_render_as_a_fresh_renderer_does() {
             (stats.samples, stats.skipped),
             (want_stats.samples, want_stats.skipped)
         );
-        images.push((bits(&img), stats));
+        // What the same frame costs without skipping: more, where the classification
+        // makes something invisible.
+        let all = RenderOptions {
+            skip_empty: false,
+            ..opts
+        };
+        let (_, unskipped) = fresh
+            .render(camera, 31, 27, &fresh.optics(tf).unwrap(), &all)
+            .unwrap();
+        images.push((bits(&img), stats.samples, unskipped.samples));
     }
-    // The two colormaps draw different, non-empty images: each one's classification
-    // makes invisible what the other draws, so a stale one would have changed them.
+    // The two colormaps draw different, non-empty images and each one's classification
+    // makes something invisible (skipping takes fewer samples): invisible under one
+    // what the other draws, so a stale classification would have changed the image.
     assert_ne!(images[0].0, images[1].0);
-    for (image, stats) in &images[..2] {
-        assert!(stats.samples > 0, "{stats:?}");
+    for (image, skipping, all) in &images[..2] {
+        assert!(
+            0 < *skipping && skipping < all,
+            "{skipping} samples of {all}"
+        );
         assert!(image.iter().any(|&b| b != 0 && f32::from_bits(b) != 1.0));
     }
 }

@@ -91,27 +91,43 @@ pub(super) unsafe fn gather_edges(
             .iter()
             .all(|&e| i >= 0 && e >= 0 && ((i + e) as usize + 1) < values.len())
     }));
-    // Zero-extended (both are non-negative): no sign extension per address.
-    let offsets = offsets.map(|e| e as u32 as usize);
-    let base = index.map(|i| values.as_ptr().wrapping_add(i as u32 as usize));
+    // Written out, with a macro where closures were: the closures of `array::map` were
+    // left out of line once the loops moved to modules of their own (measured: 15% of
+    // a data2 frame in the closure's calls).
+    let mut base = [values.as_ptr(); 8];
+    for (b, &i) in base.iter_mut().zip(index) {
+        // Zero-extended (non-negative): no sign extension per address.
+        *b = values.as_ptr().wrapping_add(i as u32 as usize);
+    }
     // Lanes `k` and `m`'s pairs at offset `o`, in the low and high halves: one load and
     // one load into the high half (`movhps`), where a load apiece and a shuffle were.
-    // SAFETY: the caller guarantees both floats of every edge of every lane are inside
-    // `values`; the 8-byte loads are unaligned.
-    let two = |k: usize, m: usize, o: usize| unsafe {
-        let low = _mm_load_sd(base[k].add(o).cast());
-        _mm_castpd_ps(_mm_loadh_pd(low, base[m].add(o).cast()))
-    };
-    // Lanes (0, 1, 4, 5) in `a` and (2, 3, 6, 7) in `b`, pairs in 64-bit halves, so that
-    // one in-lane shuffle of `a` and `b` puts the lanes back in order.
-    offsets.map(|o| {
-        let a = _mm256_set_m128(two(4, 5, o), two(0, 1, o));
-        let b = _mm256_set_m128(two(6, 7, o), two(2, 3, o));
-        (
+    macro_rules! two {
+        ($k:expr, $m:expr, $o:expr) => {
+            _mm_castpd_ps(_mm_loadh_pd(
+                _mm_load_sd(base[$k].add($o).cast()),
+                base[$m].add($o).cast(),
+            ))
+        };
+    }
+    let mut edges = [(_mm256_setzero_ps(), _mm256_setzero_ps()); 4];
+    for (edge, &e) in edges.iter_mut().zip(&offsets) {
+        let o = e as u32 as usize;
+        // Lanes (0, 1, 4, 5) in `a` and (2, 3, 6, 7) in `b`, pairs in 64-bit halves, so
+        // that one in-lane shuffle of `a` and `b` puts the lanes back in order.
+        // SAFETY: the caller guarantees both floats of every edge of every lane are
+        // inside `values`; the 8-byte loads are unaligned.
+        let (a, b) = unsafe {
+            (
+                _mm256_set_m128(two!(4, 5, o), two!(0, 1, o)),
+                _mm256_set_m128(two!(6, 7, o), two!(2, 3, o)),
+            )
+        };
+        *edge = (
             _mm256_shuffle_ps::<0b10_00_10_00>(a, b),
             _mm256_shuffle_ps::<0b11_01_11_01>(a, b),
-        )
-    })
+        );
+    }
+    edges
 }
 
 /// Rows of eight consecutive floats, `values[index + c]` for `c` in `0..8`, one row per

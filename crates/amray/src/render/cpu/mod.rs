@@ -10,7 +10,7 @@
 //!
 //! Files by concern: `volume` (what is drawn, and its classification under the transfer
 //! function), `tiles` (the image as tiles of pixels), `ray` (one camera ray through the
-//! kD-tree), `block` (one block visit and its choice of loop), `path` (the scalar march
+//! kD-tree), `block` (one block visit, marched ray by ray), `path` (the scalar march
 //! of one ray through one block), `reconstruct` and `shading` (a sample's value and what
 //! it does to the ray), `skip` (invisible macrocells), and on x86-64 the lane code:
 //! `lanes`, `lane_block` and `ray_packets`.
