@@ -449,7 +449,8 @@ mod tests {
 
     #[test]
     fn each_broken_rule_names_its_key() {
-        let cases: Vec<(&str, Box<dyn FnOnce(&mut Scene)>)> = vec![
+        type Edit = Box<dyn FnOnce(&mut Scene)>;
+        let cases: Vec<(&str, Edit)> = vec![
             ("image.width", Box::new(|s| s.image.width = 1_000_000_000)),
             (
                 "image",
