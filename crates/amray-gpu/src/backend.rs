@@ -125,16 +125,27 @@ impl Renderer {
                 Ok((Renderer::Gpu(Box::new(g)), choice))
             }
             Backend::Auto => {
+                let ctx = match GpuContext::new() {
+                    Ok(ctx) => ctx,
+                    Err(e) => {
+                        return Ok((
+                            Renderer::Cpu(Box::new(cpu)),
+                            BackendChoice {
+                                backend: Backend::Cpu,
+                                reason: format!("auto: no usable GPU ({e}); using the CPU"),
+                            },
+                        ));
+                    }
+                };
                 let (h, field) = (cpu.hierarchy().clone(), cpu.field_name().to_string());
-                let gpu =
-                    GpuContext::new().and_then(|ctx| GpuRenderer::with_options(ctx, cpu, options));
-                match gpu {
+                match GpuRenderer::with_options(ctx, cpu, options) {
                     Ok(g) => {
                         let choice = gpu_choice(&g);
                         Ok((Renderer::Gpu(Box::new(g)), choice))
                     }
                     Err(e) => Ok((
-                        // The CPU state went into the failed attempt: build it again.
+                        // The CPU state went into the failed attempt (a device too small
+                        // for the data, say): build it again.
                         Renderer::Cpu(Box::new(CpuRenderer::new(&h, &field)?)),
                         BackendChoice {
                             backend: Backend::Cpu,

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use crate::image::{Exposure, Image, ToneMap};
 use crate::io::{self, Dataset};
-use crate::optics::{TransferFunction, ValueSpace};
+use crate::optics::{Scale, TransferFunction, ValueSpace};
 use crate::render::CpuRenderer;
 use crate::scene::{DataSource, Provenance, Scene};
 use crate::{Error, Result};
@@ -142,9 +142,13 @@ impl Series {
             progress(done + 1, n);
         }
         match &mut scene.transfer_function {
-            TransferFunction::Colormap(c) => c.range = Some(global),
-            TransferFunction::Physical(p) => p.density_ref = Some(global[1]),
-            TransferFunction::Projection => {}
+            TransferFunction::Colormap(c) => c.range = Some(checkable_range(global, c.scale)),
+            // A maximum that cannot be ρ_ref stays open: compiling the optics then says
+            // to set density_ref.
+            TransferFunction::Physical(p) if global[1].is_finite() && global[1] > 0.0 => {
+                p.density_ref = Some(global[1])
+            }
+            TransferFunction::Physical(_) | TransferFunction::Projection => {}
         }
         let first = first.expect("a series has at least one output");
         Ok((
@@ -154,6 +158,24 @@ impl Series {
             }),
             first,
         ))
+    }
+}
+
+/// The data range `[lo, hi]` as the range a colormap would map it with, written so that
+/// it passes [`Scene::check`] (a saved scene must load again): on a log scale a `lo <= 0`
+/// becomes `hi · 1e-6`, and an empty range one unit (a decade on a log scale) wide, as
+/// compiling the optics from the data range does.
+fn checkable_range([lo, hi]: [f64; 2], scale: Scale) -> [f64; 2] {
+    let log = scale == Scale::Log;
+    let lo = if log && lo <= 0.0 && hi > 0.0 {
+        hi * 1e-6
+    } else {
+        lo
+    };
+    match (lo < hi, log) {
+        (true, _) => [lo, hi],
+        (false, true) if lo > 0.0 => [lo, lo * 10.0],
+        _ => [lo, lo + 1.0],
     }
 }
 
@@ -215,6 +237,15 @@ pub fn expand_outputs(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_ranges_are_ranges_a_scene_accepts() {
+        assert_eq!(checkable_range([1.0, 2.0], Scale::Log), [1.0, 2.0]);
+        assert_eq!(checkable_range([0.0, 2.0], Scale::Log), [2e-6, 2.0]);
+        assert_eq!(checkable_range([3.0, 3.0], Scale::Log), [3.0, 30.0]);
+        assert_eq!(checkable_range([3.0, 3.0], Scale::Linear), [3.0, 4.0]);
+        assert_eq!(checkable_range([-1.0, 2.0], Scale::Linear), [-1.0, 2.0]);
+    }
 
     #[test]
     fn labels_show_the_redshift_of_a_cosmological_output() {

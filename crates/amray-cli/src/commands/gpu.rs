@@ -14,9 +14,11 @@ use amray_gpu::{
     Backend, BackendChoice, BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage,
 };
 
-/// Parse `--backend`: cpu, gpu or auto (the library's names).
-pub fn parse_backend(s: &str) -> std::result::Result<Backend, String> {
-    s.parse().map_err(|e: amray::Error| e.to_string())
+/// The parser of `--backend`: the library's names (cpu, gpu, auto), listed in `--help`.
+pub fn backend_parser() -> impl clap::builder::TypedValueParser<Value = Backend> {
+    use clap::builder::TypedValueParser;
+    let names = Backend::ALL.map(Backend::name);
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<Backend>())
 }
 
 /// Print which backend a renderer took, unless it is the CPU the user asked for.

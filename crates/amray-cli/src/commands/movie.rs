@@ -1,7 +1,7 @@
-//! `amray movie`, and the time series it shares with `amray render`: several outputs
-//! opened and sorted by simulation time, the transfer function's range fixed across them
-//! (the global min/max of the bricks each renderer builds anyway, so no field is read
-//! twice), frames optionally labelled with their time.
+//! `amray movie`, and the time series it shares with `amray render`: the outputs opened
+//! and put in time order, the transfer function's range fixed across them, frames
+//! optionally labelled, all by `amray::series` (which builds one output's bricks at a
+//! time: fixing the range builds each output's once, rendering again).
 //!
 //! A movie is a camera path (`--orbit DEGREES` about the look-at point and up vector, or
 //! `--from A.toml --to B.toml`) times the series: numbered PNG frames in a directory,
@@ -23,7 +23,7 @@ use amray::Image;
 use amray::camera::{Camera, CameraPath};
 use amray::image::{Exposure, ImageFormat, ToneMap, to_rgb8, write_image};
 use amray::optics::TransferFunction;
-use amray::scene::{DataSource, Provenance, Scene};
+use amray::scene::{DataSource, Scene};
 use amray::series::{Series, expand_outputs, series_tone_map};
 use amray_gpu::{Backend, GpuOptions, Renderer};
 
@@ -64,6 +64,10 @@ struct Prepared {
     current: Option<(usize, Renderer)>,
     backend: Backend,
     gpu: GpuOptions,
+    /// `--exposure`, if given.
+    exposure: Option<Exposure>,
+    /// Whether the scene came from a file (`--scene` or `--from`), whose exposure stays.
+    from_scene_file: bool,
 }
 
 impl Prepared {
@@ -105,14 +109,13 @@ fn prepare(
         }
     }
     let first = series.first();
-    let mut scene = render::build_scene(
+    let (mut scene, provenance) = render::build_scene(
         args,
         base,
         base_file,
         first.source.clone(),
         &first.dataset.hierarchy,
     )?;
-    let provenance = base_file.map_or_else(Provenance::defaults, Provenance::file);
     series.check_fields(&scene, &provenance)?;
     let bar = progress::bar("ranges", series.outputs().len() as u64);
     let (fixed, first_cpu) =
@@ -135,6 +138,8 @@ fn prepare(
         current: Some((0, first_renderer)),
         backend: args.backend,
         gpu: args.gpu.options(),
+        exposure: args.exposure,
+        from_scene_file: base_file.is_some(),
     })
 }
 
@@ -233,9 +238,9 @@ fn numbered(path: &Path, i: usize) -> PathBuf {
 
 /// The tone map of every frame: an `auto` exposure is measured once (on the first
 /// frame), so that frames stay comparable.
-fn series_tone(args: &RenderArgs, p: &mut Prepared, camera: &Camera) -> Result<ToneMap> {
-    let exposure = match args.exposure {
-        None if p.scene.auto_exposure_by_default(args.scene.is_some()) => Some(Exposure::Auto),
+fn series_tone(p: &mut Prepared, camera: &Camera) -> Result<ToneMap> {
+    let exposure = match p.exposure {
+        None if p.scene.auto_exposure_by_default(p.from_scene_file) => Some(Exposure::Auto),
         e => e,
     };
     let scene = p.scene.clone();
@@ -271,7 +276,7 @@ pub fn render_series(args: &RenderArgs, paths: &[PathBuf]) -> Result<()> {
     }
     let n = p.series.outputs().len();
     let camera = p.scene.camera;
-    let tone = series_tone(args, &mut p, &camera)?;
+    let tone = series_tone(&mut p, &camera)?;
     let bar = progress::bar("outputs", n as u64);
     for i in 0..n {
         let path = if n == 1 {
@@ -385,6 +390,9 @@ pub fn run(args: &MovieArgs) -> Result<()> {
     let paths = expand_outputs(&r.paths)?;
     let sources = sources(r, &paths, base.as_ref(), base_file)?;
     let mut p = prepare(r, base, base_file, sources)?;
+    if let Some(d) = args.orbit.filter(|d| !d.is_finite()) {
+        bail!("--orbit must be a finite number of degrees, got {d}");
+    }
     let path = match (&args.to, args.orbit) {
         (Some(to), _) => CameraPath::Between {
             a: p.scene.camera,
@@ -417,7 +425,7 @@ pub fn run(args: &MovieArgs) -> Result<()> {
     }
     let n = args.frames;
     let m = p.series.outputs().len();
-    let tone = series_tone(r, &mut p, &path.camera(0, n))?;
+    let tone = series_tone(&mut p, &path.camera(0, n))?;
     println!(
         "{n} frames over {m} outputs, {}x{} {} of {}, {}",
         p.scene.image.width,

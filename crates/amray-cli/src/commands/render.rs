@@ -15,7 +15,7 @@ use amray::render::Interpolation;
 use amray::scene::{DataSource, Provenance, Scene};
 use amray_gpu::{Backend, Renderer};
 
-use super::gpu::{GpuArgs, parse_backend, report_choice};
+use super::gpu::{GpuArgs, backend_parser, report_choice};
 use crate::dataset;
 use crate::progress;
 
@@ -128,7 +128,7 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     pub background: Option<[f64; 3]>,
     /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
-    #[arg(long, default_value = "cpu", value_parser = parse_backend)]
+    #[arg(long, default_value = "cpu", value_parser = backend_parser())]
     pub backend: Backend,
     #[command(flatten)]
     pub gpu: GpuArgs,
@@ -214,7 +214,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         start.elapsed().as_secs_f64()
     );
     dataset::print_found(&ds);
-    let mut scene = build_scene(args, base, args.scene.as_deref(), data, h)?;
+    let (mut scene, _) = build_scene(args, base, args.scene.as_deref(), data, h)?;
     let (mut renderer, choice) = Renderer::new(args.backend, args.gpu.options(), h, &scene.field)?;
     report_choice(args.backend, &choice);
     let optics = renderer.optics(&scene.transfer_function)?;
@@ -305,14 +305,14 @@ pub(super) fn data_source(
 
 /// The scene to render: the base scene (or the library's defaults for `h`) with the
 /// flags applied, every value checked and named, when invalid, by its flag or its scene
-/// file and key.
+/// file and key; and where each value came from, for later checks.
 pub(super) fn build_scene(
     args: &RenderArgs,
     base: Option<Scene>,
     base_file: Option<&std::path::Path>,
     data: DataSource,
     h: &amray::Hierarchy,
-) -> Result<Scene> {
+) -> Result<(Scene, Provenance)> {
     let mut provenance = base_file.map_or_else(Provenance::defaults, Provenance::file);
     let mut scene = base.unwrap_or_else(|| Scene::for_dataset(h, data.clone()));
     if args.synth.is_some() || !args.paths.is_empty() {
@@ -356,7 +356,7 @@ pub(super) fn build_scene(
     }
     scene.check(&provenance)?;
     scene.check_fields(h, &provenance)?;
-    Ok(scene)
+    Ok((scene, provenance))
 }
 
 /// Record that flag `name` set `key` when `given`.

@@ -7,7 +7,7 @@
 use super::{DataSource, ImageSize, Provenance, Scene};
 use crate::camera::{Camera, Lens};
 use crate::image::ToneMap;
-use crate::optics::physical::PhysicalTf;
+use crate::optics::physical::{ColourTable, PhysicalTf};
 use crate::optics::{Colormap, ColormapTf, Opacity, Scale, TransferFunction};
 use crate::render::RenderOptions;
 use crate::{Error, Hierarchy, Result};
@@ -331,9 +331,30 @@ impl ColormapTf {
 }
 
 impl PhysicalTf {
-    /// Finite, non-negative emission and absorption scales (not both zero), and a
-    /// positive reference density where one is given.
+    /// Finite, non-negative emission and absorption scales, a positive reference
+    /// density where one is given, a colour table over `1 <= low < high <= 1e12` K with
+    /// [`ColourTable::MIN_SIZE`] to [`ColourTable::MAX_SIZE`] entries.
     pub fn check(&self) -> std::result::Result<(), Invalid> {
+        let [lo, hi] = self.temperature_range;
+        if !(lo >= 1.0 && hi > lo && hi <= 1e12) {
+            return Err(Invalid::new(
+                "transfer_function.temperature_range",
+                format!(
+                    "the temperature range must be 1 <= low < high <= 1e12 K, got [{lo}, {hi}]"
+                ),
+            ));
+        }
+        if !(ColourTable::MIN_SIZE..=ColourTable::MAX_SIZE).contains(&self.table_size) {
+            return Err(Invalid::new(
+                "transfer_function.table_size",
+                format!(
+                    "the colour table needs {} to {} entries, got {}",
+                    ColourTable::MIN_SIZE,
+                    ColourTable::MAX_SIZE,
+                    self.table_size
+                ),
+            ));
+        }
         non_negative(
             "transfer_function.emission_scale",
             self.emission_scale,
