@@ -64,6 +64,8 @@ struct Prepared {
     current: Option<(usize, Renderer)>,
     backend: Backend,
     gpu: GpuOptions,
+    /// The backend the first output's renderer took.
+    first_backend: Backend,
     /// `--exposure`, if given.
     exposure: Option<Exposure>,
     /// Whether the scene came from a file (`--scene` or `--from`), whose exposure stays.
@@ -77,7 +79,11 @@ impl Prepared {
             // Free the previous output's bricks before building the next one's.
             self.current = None;
             let cpu = self.series.outputs()[k].renderer(&self.scene.field)?;
-            let (r, _) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
+            let (r, choice) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
+            if choice.backend != self.first_backend {
+                // `auto` took another backend than for the first output: say so.
+                println!("output {k}: {choice}");
+            }
             self.current = Some((k, r));
         }
         Ok(&mut self.current.as_mut().expect("just set").1)
@@ -138,6 +144,7 @@ fn prepare(
         current: Some((0, first_renderer)),
         backend: args.backend,
         gpu: args.gpu.options(),
+        first_backend: choice.backend,
         exposure: args.exposure,
         from_scene_file: base_file.is_some(),
     })

@@ -346,8 +346,13 @@ pub(super) fn build_scene(
             InterpKind::Trilinear => Interpolation::Trilinear,
         };
     }
-    if let Some(Exposure::Fixed(e)) = args.exposure {
-        scene.tone_map.exposure = e;
+    match args.exposure {
+        Some(Exposure::Fixed(e)) => scene.tone_map.exposure = e,
+        // Measured after rendering: the scene's own value no longer matters.
+        Some(Exposure::Auto) => scene.tone_map.exposure = 1.0,
+        None => {}
+    }
+    if args.exposure.is_some() {
         provenance.set("tone_map.exposure", "--exposure");
     }
     if let Some(b) = args.background {
@@ -369,6 +374,7 @@ fn mark(p: &mut Provenance, given: bool, key: &str, name: &str) {
 fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction, p: &mut Provenance) {
     let wants_colormap =
         args.cmap.is_some() || args.log || args.range.is_some() || args.opacity_scale.is_some();
+    let before = tf.name();
     match args.tf {
         Some(TfKind::Projection) => *tf = TransferFunction::Projection,
         Some(TfKind::Colormap) if !matches!(tf, TransferFunction::Colormap(_)) => {
@@ -382,7 +388,16 @@ fn apply_tf(args: &RenderArgs, tf: &mut TransferFunction, p: &mut Provenance) {
         }
         _ => {}
     }
-    mark(p, args.tf.is_some(), "transfer_function", "--tf");
+    // `--tf` names the values it set: all of them where it changed the kind, only the
+    // kind where the scene file's transfer function was of that kind already.
+    let replaced = tf.name() != before || p.scene_file().is_none();
+    mark(
+        p,
+        args.tf.is_some() && replaced,
+        "transfer_function",
+        "--tf",
+    );
+    mark(p, args.tf.is_some(), "transfer_function.kind", "--tf");
     if let TransferFunction::Colormap(c) = tf {
         if let Some(name) = &args.cmap {
             c.colormap = name.clone();
@@ -470,7 +485,9 @@ fn apply_camera(args: &RenderArgs, scene: &mut Scene, g: &amray::Geometry, p: &m
         let width = args.width.unwrap_or(scene.image.width);
         scene.set_axis_view(axis, g, width, args.height);
         p.set("camera", "--view");
-        p.set("image", "--view");
+        if args.height.is_none() {
+            p.set("image.height", "--view");
+        }
     } else {
         if let Some(w) = args.width {
             scene.image.width = w;

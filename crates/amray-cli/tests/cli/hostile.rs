@@ -229,3 +229,45 @@ fn scene_files_that_are_no_regular_files_are_refused_at_once() {
         );
     }
 }
+
+#[test]
+fn a_flag_is_named_only_for_the_values_it_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = saved_scene(dir.path());
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        base.replace("opacity_scale = 10.0", "opacity_scale = 0.0"),
+    )
+    .unwrap();
+    let out = dir.path().join("o.png");
+    let r = amray(&[
+        "render",
+        "--scene",
+        bad.to_str().unwrap(),
+        "--tf",
+        "colormap",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success());
+    // The scene's colormap was kept, so its bad value is the file's, not --tf's.
+    assert!(
+        err.contains("bad.toml, key transfer_function.opacity_scale"),
+        "{err}"
+    );
+    // A scene's exposure that --exposure auto replaces is not checked.
+    std::fs::write(&bad, base.replace("exposure = 1.0", "exposure = 0.0")).unwrap();
+    let args = [
+        "render",
+        "--scene",
+        bad.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    assert!(!amray(&args).status.success());
+    let mut auto = args.to_vec();
+    auto.extend(["--exposure", "auto"]);
+    amray_ok(&auto);
+}
