@@ -111,6 +111,15 @@ impl Renderer {
                 ),
             }
         };
+        let fallback = |cpu: CpuRenderer, e: crate::Error| {
+            (
+                Renderer::Cpu(Box::new(cpu)),
+                BackendChoice {
+                    backend: Backend::Cpu,
+                    reason: format!("auto: no usable GPU ({e}); using the CPU"),
+                },
+            )
+        };
         match backend {
             Backend::Cpu => Ok((
                 Renderer::Cpu(Box::new(cpu)),
@@ -127,15 +136,7 @@ impl Renderer {
             Backend::Auto => {
                 let ctx = match GpuContext::new() {
                     Ok(ctx) => ctx,
-                    Err(e) => {
-                        return Ok((
-                            Renderer::Cpu(Box::new(cpu)),
-                            BackendChoice {
-                                backend: Backend::Cpu,
-                                reason: format!("auto: no usable GPU ({e}); using the CPU"),
-                            },
-                        ));
-                    }
+                    Err(e) => return Ok(fallback(cpu, e)),
                 };
                 let (h, field) = (cpu.hierarchy().clone(), cpu.field_name().to_string());
                 match GpuRenderer::with_options(ctx, cpu, options) {
@@ -143,15 +144,9 @@ impl Renderer {
                         let choice = gpu_choice(&g);
                         Ok((Renderer::Gpu(Box::new(g)), choice))
                     }
-                    Err(e) => Ok((
-                        // The CPU state went into the failed attempt (a device too small
-                        // for the data, say): build it again.
-                        Renderer::Cpu(Box::new(CpuRenderer::new(&h, &field)?)),
-                        BackendChoice {
-                            backend: Backend::Cpu,
-                            reason: format!("auto: no usable GPU ({e}); using the CPU"),
-                        },
-                    )),
+                    // The CPU state went into the failed attempt (a device too small
+                    // for the data, say): build it again.
+                    Err(e) => Ok(fallback(CpuRenderer::new(&h, &field)?, e)),
                 }
             }
         }

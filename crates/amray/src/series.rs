@@ -26,7 +26,7 @@ pub struct SeriesOutput {
 impl SeriesOutput {
     /// The simulation time (code units).
     pub fn time(&self) -> f64 {
-        self.dataset.hierarchy.time()
+        self.dataset.time()
     }
 
     /// The label drawn on its frames: see [`label`].
@@ -179,14 +179,14 @@ fn checkable_range([lo, hi]: [f64; 2], scale: Scale) -> [f64; 2] {
     }
 }
 
-/// The tone map of every frame of a series: the scene's, with `exposure` applied; `auto`
-/// is measured once, on the image `first_frame` renders, so that frames stay comparable.
+/// The tone map of every frame of a series: the scene's `tone`, with `exposure` applied;
+/// `auto` is measured once, on the image `first_frame` renders, so that frames stay
+/// comparable.
 pub fn series_tone_map<E>(
-    scene: &Scene,
+    mut tone: ToneMap,
     exposure: Option<Exposure>,
     first_frame: impl FnOnce() -> std::result::Result<Image, E>,
 ) -> std::result::Result<ToneMap, E> {
-    let mut tone = scene.tone_map;
     match exposure {
         Some(Exposure::Fixed(e)) => tone.exposure = e,
         Some(Exposure::Auto) => tone.exposure = Exposure::Auto.resolve(&first_frame()?),

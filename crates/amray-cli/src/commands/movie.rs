@@ -22,7 +22,7 @@ use plotters::prelude::*;
 use amray::Image;
 use amray::camera::{Camera, CameraPath};
 use amray::image::{Exposure, ImageFormat, ToneMap, to_rgb8, write_image};
-use amray::optics::TransferFunction;
+use amray::optics::{Optics, TransferFunction};
 use amray::scene::{DataSource, Scene};
 use amray::series::{Series, expand_outputs, series_tone_map};
 use amray_gpu::{Backend, GpuOptions, Renderer};
@@ -60,8 +60,8 @@ pub struct MovieArgs {
 struct Prepared {
     scene: Scene,
     series: Series,
-    /// (output index, its renderer): at most one output's bricks are resident.
-    current: Option<(usize, Renderer)>,
+    /// The output being rendered: at most one output's bricks are resident.
+    current: Option<Current>,
     backend: Backend,
     gpu: GpuOptions,
     /// The backend the first output's renderer took.
@@ -72,10 +72,29 @@ struct Prepared {
     from_scene_file: bool,
 }
 
+/// The output whose frames are being rendered, with its renderer and the scene's
+/// transfer function compiled for it (once, not per frame).
+struct Current {
+    index: usize,
+    renderer: Renderer,
+    optics: Optics,
+}
+
+impl Current {
+    fn new(index: usize, renderer: Renderer, tf: &TransferFunction) -> Result<Current> {
+        let optics = renderer.optics(tf)?;
+        Ok(Current {
+            index,
+            renderer,
+            optics,
+        })
+    }
+}
+
 impl Prepared {
-    /// The renderer of output `k`, replacing that of another output.
-    fn renderer(&mut self, k: usize) -> Result<&mut Renderer> {
-        if self.current.as_ref().is_none_or(|(i, _)| *i != k) {
+    /// Output `k` ready to render, replacing another output.
+    fn output(&mut self, k: usize) -> Result<&mut Current> {
+        if self.current.as_ref().is_none_or(|c| c.index != k) {
             // Free the previous output's bricks before building the next one's.
             self.current = None;
             let cpu = self.series.outputs()[k].renderer(&self.scene.field)?;
@@ -84,9 +103,9 @@ impl Prepared {
                 // `auto` took another backend than for the first output: say so.
                 println!("output {k}: {choice}");
             }
-            self.current = Some((k, r));
+            self.current = Some(Current::new(k, r, &self.scene.transfer_function)?);
         }
-        Ok(&mut self.current.as_mut().expect("just set").1)
+        Ok(self.current.as_mut().expect("just set"))
     }
 }
 
@@ -138,10 +157,11 @@ fn prepare(
     }
     let (first_renderer, choice) = Renderer::from_cpu(args.backend, args.gpu.options(), first_cpu)?;
     report_choice(args.backend, &choice);
+    let current = Current::new(0, first_renderer, &scene.transfer_function)?;
     Ok(Prepared {
         scene,
         series,
-        current: Some((0, first_renderer)),
+        current: Some(current),
         backend: args.backend,
         gpu: args.gpu.options(),
         first_backend: choice.backend,
@@ -183,16 +203,11 @@ fn sources(
 
 /// Render output `k` from `camera` with the scene's transfer function and sampling.
 fn render_image(p: &mut Prepared, k: usize, camera: &Camera) -> Result<Image> {
-    let scene = p.scene.clone();
-    let renderer = p.renderer(k)?;
-    let optics = renderer.optics(&scene.transfer_function)?;
-    let (image, _) = renderer.render(
-        camera,
-        scene.image.width,
-        scene.image.height,
-        &optics,
-        &scene.render,
-    )?;
+    let (width, height, opts) = (p.scene.image.width, p.scene.image.height, p.scene.render);
+    let out = p.output(k)?;
+    let (image, _) = out
+        .renderer
+        .render(camera, width, height, &out.optics, &opts)?;
     Ok(image)
 }
 
@@ -250,8 +265,7 @@ fn series_tone(p: &mut Prepared, camera: &Camera) -> Result<ToneMap> {
         None if p.scene.auto_exposure_by_default(p.from_scene_file) => Some(Exposure::Auto),
         e => e,
     };
-    let scene = p.scene.clone();
-    let tone = series_tone_map(&scene, exposure, || render_image(p, 0, camera))?;
+    let tone = series_tone_map(p.scene.tone_map, exposure, || render_image(p, 0, camera))?;
     if exposure == Some(Exposure::Auto) {
         println!(
             "exposure {:.4} (auto, from the first output), fixed for every frame",

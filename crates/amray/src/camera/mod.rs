@@ -171,16 +171,7 @@ impl Camera {
         // Every renderer sizes its image from the frame: refuse sizes that cannot be
         // allocated here, whichever front end asked.
         crate::scene::ImageSize { width, height }.check()?;
-        let lens_ok = match self.lens {
-            Lens::Perspective { fov_y } => fov_y > 0.0 && fov_y < 180.0,
-            Lens::Orthographic { width } => width > 0.0 && width.is_finite(),
-        };
-        if !lens_ok {
-            return bad(format!(
-                "lens {:?}: the field of view must be in (0, 180) degrees and the orthographic width positive",
-                self.lens
-            ));
-        }
+        self.lens.check()?;
         let forward = view.map(|v| v / dist);
         let mut up = self.up;
         let mut up_replaced = None;

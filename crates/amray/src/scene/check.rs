@@ -221,7 +221,14 @@ impl Camera {
                 "the up vector is zero: it must give a direction (e.g. 0,0,1)",
             ));
         }
-        match self.lens {
+        self.lens.check()
+    }
+}
+
+impl Lens {
+    /// A field of view in (0, 180) degrees, or a positive orthographic width.
+    pub fn check(&self) -> std::result::Result<(), Invalid> {
+        match *self {
             Lens::Perspective { fov_y } if !(fov_y > 0.0 && fov_y < 180.0) => Err(Invalid::new(
                 "camera.lens.fov_y",
                 format!("the field of view must be in (0, 180) degrees, got {fov_y}"),
@@ -336,7 +343,7 @@ impl PhysicalTf {
     /// [`ColourTable::MIN_SIZE`] to [`ColourTable::MAX_SIZE`] entries.
     pub fn check(&self) -> std::result::Result<(), Invalid> {
         let [lo, hi] = self.temperature_range;
-        if !(lo >= 1.0 && hi > lo && hi <= 1e12) {
+        if !ColourTable::spans(self.temperature_range) {
             return Err(Invalid::new(
                 "transfer_function.temperature_range",
                 format!(
@@ -344,7 +351,7 @@ impl PhysicalTf {
                 ),
             ));
         }
-        if !(ColourTable::MIN_SIZE..=ColourTable::MAX_SIZE).contains(&self.table_size) {
+        if !ColourTable::holds(self.table_size) {
             return Err(Invalid::new(
                 "transfer_function.table_size",
                 format!(

@@ -48,13 +48,4 @@ impl DataSource {
             }),
         }
     }
-
-    /// The source as a user would name it: the path, or `synthetic data2`.
-    pub fn describe(&self) -> String {
-        match (&self.path, &self.synth) {
-            (Some(p), _) => p.display().to_string(),
-            (None, Some(s)) => format!("synthetic {s}"),
-            (None, None) => "no dataset".into(),
-        }
-    }
 }

@@ -28,6 +28,18 @@ impl ColourTable {
     /// The largest table accepted (16 MiB of entries).
     pub const MAX_SIZE: usize = 1 << 20;
 
+    /// Whether a table can span `temperature_range` kelvin: `1 <= low < high <= 1e12`.
+    /// Below 1 K every colour is pure R; the cold limit costs quadrature pieces ∝ 1/T.
+    pub fn spans(temperature_range: [f64; 2]) -> bool {
+        let [t_lo, t_hi] = temperature_range;
+        t_lo >= 1.0 && t_hi > t_lo && t_hi <= 1e12
+    }
+
+    /// Whether a table may have `size` entries: `MIN_SIZE..=MAX_SIZE`.
+    pub fn holds(size: usize) -> bool {
+        (Self::MIN_SIZE..=Self::MAX_SIZE).contains(&size)
+    }
+
     /// Tabulate `F̂_i` of `filters` at `size` temperatures spaced evenly in `log10 T`
     /// from `temperature_range[0]` to `temperature_range[1]` kelvin (1 K ≤ lo < hi ≤ 1e12 K).
     pub fn new(
@@ -36,15 +48,14 @@ impl ColourTable {
         size: usize,
     ) -> Result<ColourTable> {
         let [t_lo, t_hi] = temperature_range;
-        // Below 1 K every colour is pure R; the cold limit costs quadrature pieces ∝ 1/T.
-        if !(t_lo >= 1.0 && t_hi > t_lo && t_hi <= 1e12) {
+        if !Self::spans(temperature_range) {
             return Err(Error::InvalidScene {
                 what: format!(
                     "temperature range {temperature_range:?} K: need 1 <= low < high <= 1e12"
                 ),
             });
         }
-        if !(Self::MIN_SIZE..=Self::MAX_SIZE).contains(&size) {
+        if !Self::holds(size) {
             return Err(Error::InvalidScene {
                 what: format!(
                     "colour table size {size}: need {} to {}",
