@@ -6,6 +6,8 @@ mod classes;
 pub mod cpu;
 mod options;
 mod renderer;
+pub mod slices;
 
 pub use options::{Interpolation, Kernel, RenderOptions, RenderStats};
 pub use renderer::CpuRenderer;
+pub use slices::SlicePrecision;

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::SlicePrecision;
+
 /// How samples are reconstructed from the data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -39,6 +41,10 @@ pub struct RenderOptions {
     pub termination: f64,
     /// Skip blocks whose value range is invisible under the transfer function.
     pub skip_empty: bool,
+    /// The frame-buffer precision of the slice-based baseline (only that backend
+    /// reads it; left out of scene files when it is the default).
+    #[serde(skip_serializing_if = "SlicePrecision::is_default")]
+    pub slice_precision: SlicePrecision,
     /// The CPU loop (not part of a scene: it does not change the image).
     #[serde(skip)]
     pub kernel: Kernel,
@@ -51,6 +57,7 @@ impl Default for RenderOptions {
             interpolation: Interpolation::Trilinear,
             termination: 0.99,
             skip_empty: true,
+            slice_precision: SlicePrecision::F16,
             kernel: Kernel::Rays,
         }
     }
