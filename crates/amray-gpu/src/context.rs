@@ -104,6 +104,9 @@ impl std::fmt::Display for AdapterReport {
 /// - `TIMESTAMP_QUERY`: each frame's compute pass is timed on the GPU
 ///   ([`GpuRenderer::kernel_seconds`](crate::GpuRenderer::kernel_seconds)). Without it
 ///   there is no kernel timing (`None`); frames are otherwise the same.
+/// - `FLOAT32_BLENDABLE`: the slice renderer's f32 frame buffers
+///   ([`SliceRenderer`](crate::SliceRenderer)); without it f32 slices are an
+///   [`Error::MissingFeature`], f16 and u8 ones render.
 ///
 /// Limits it checks (a typed [`Error::Limit`] otherwise): in
 /// [`from_device`](Self::from_device), two bind groups, uniform bindings of the frame's
@@ -180,8 +183,9 @@ impl GpuContext {
     /// The features the renderer uses where a device has them (see [`GpuContext`] for
     /// what it does without each). A caller opening its own device asks for
     /// `adapter.features() & GpuContext::OPTIONAL_FEATURES`.
-    pub const OPTIONAL_FEATURES: wgpu::Features =
-        wgpu::Features::SHADER_F64.union(wgpu::Features::TIMESTAMP_QUERY);
+    pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SHADER_F64
+        .union(wgpu::Features::TIMESTAMP_QUERY)
+        .union(wgpu::Features::FLOAT32_BLENDABLE);
 
     /// Pick the best adapter and open a device with all of its limits (the renderer
     /// sizes its bindings from them), and 64-bit shader floats and timestamp queries

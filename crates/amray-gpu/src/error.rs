@@ -68,6 +68,16 @@ pub enum Error {
         /// The optics, abbreviated.
         what: String,
     },
+    /// The device lacks a feature that what was asked for needs.
+    #[error("adapter {adapter} lacks the feature {feature}, which {needed_for} need")]
+    MissingFeature {
+        /// Adapter name.
+        adapter: String,
+        /// The wgpu feature.
+        feature: &'static str,
+        /// What needs it.
+        needed_for: &'static str,
+    },
     /// A frame's target does not fit the frame or the renderer (the caller's buffer or
     /// texture: its usage, size or format), or a frame was encoded or read back out of
     /// order (`GpuRenderer::encode`, `GpuRenderer::read_back`).

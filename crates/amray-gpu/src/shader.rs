@@ -101,10 +101,21 @@ pub(crate) struct Specialisation {
 }
 
 impl Specialisation {
-    /// The WGSL source with these constants.
+    /// The ray caster's WGSL source with these constants.
     pub fn source(&self) -> String {
+        self.assemble(include_str!("../shaders/raycast.wgsl"))
+    }
+
+    /// The slice renderer's WGSL source (`crate::slices`) with these constants.
+    pub fn slices_source(&self) -> String {
+        self.assemble(include_str!("../shaders/slices.wgsl"))
+    }
+
+    /// `common.wgsl` followed by `body`, with these constants written in.
+    fn assemble(&self, body: &str) -> String {
         let [wx, wy] = self.workgroup;
-        let mut source = include_str!("../shaders/raycast.wgsl")
+        let mut source = [include_str!("../shaders/common.wgsl"), body]
+            .concat()
             .replace(
                 "alias real = f64;",
                 if self.f64 {
@@ -174,7 +185,16 @@ pub(crate) struct Variant {
     pub skip: bool,
 }
 
-fn buffer_entry(binding: u32, kind: BufferKind) -> wgpu::BindGroupLayoutEntry {
+/// The stages that read the scene's group: the ray caster's compute pass and the slice
+/// renderer's fragments (`crate::slices`), which bind the same group.
+pub(crate) const SCENE_STAGES: wgpu::ShaderStages =
+    wgpu::ShaderStages::COMPUTE.union(wgpu::ShaderStages::FRAGMENT);
+
+fn buffer_entry(
+    binding: u32,
+    kind: BufferKind,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     let ty = match kind {
         BufferKind::Uniform => wgpu::BufferBindingType::Uniform,
         BufferKind::Read => wgpu::BufferBindingType::Storage { read_only: true },
@@ -182,7 +202,7 @@ fn buffer_entry(binding: u32, kind: BufferKind) -> wgpu::BindGroupLayoutEntry {
     };
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
+        visibility,
         ty: wgpu::BindingType::Buffer {
             ty,
             has_dynamic_offset: false,
@@ -196,7 +216,7 @@ fn buffer_entry(binding: u32, kind: BufferKind) -> wgpu::BindGroupLayoutEntry {
 fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
+        visibility: SCENE_STAGES,
         ty: wgpu::BindingType::Texture {
             sample_type,
             view_dimension: wgpu::TextureViewDimension::D2Array,
@@ -229,18 +249,18 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(spec.source().into()),
             })
         })?;
-        let buffers = |group| {
+        let buffers = |group, stages| {
             BUFFERS
                 .iter()
                 .filter(move |b| b.0 == group)
-                .map(|&(_, binding, _, kind)| buffer_entry(binding, kind))
+                .map(move |&(_, binding, _, kind)| buffer_entry(binding, kind, stages))
         };
-        let mut scene: Vec<_> = buffers(SCENE_GROUP).collect();
+        let mut scene: Vec<_> = buffers(SCENE_GROUP, SCENE_STAGES).collect();
         scene.extend(ARRAYS.map(|(binding, _, element)| match spec.storage {
-            Storage::Buffer => buffer_entry(binding, BufferKind::Read),
+            Storage::Buffer => buffer_entry(binding, BufferKind::Read, SCENE_STAGES),
             Storage::Texture => texture_entry(binding, element.sample_type()),
         }));
-        let output: Vec<_> = buffers(OUTPUT_GROUP).collect();
+        let output: Vec<_> = buffers(OUTPUT_GROUP, wgpu::ShaderStages::COMPUTE).collect();
         let layout = |label, entries: &[wgpu::BindGroupLayoutEntry]| {
             device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some(label),

@@ -230,18 +230,16 @@ impl GpuRenderer {
         let device = &ctx.device;
         let scopes = ErrorScopes::push(device, "renderer set-up");
 
-        let pipelines = Pipelines::new(
-            device,
-            &Specialisation {
-                f64,
-                stack: layout.depth,
-                workgroup: wg,
-                chunks: layout.chunk_len.len(),
-                format: layout.format,
-                storage: options.storage,
-                shape,
-            },
-        )?;
+        let spec = Specialisation {
+            f64,
+            stack: layout.depth,
+            workgroup: wg,
+            chunks: layout.chunk_len.len(),
+            format: layout.format,
+            storage: options.storage,
+            shape,
+        };
+        let pipelines = Pipelines::new(device, &spec)?;
 
         let mut gpu_bytes = 0u64;
         let mut buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
@@ -346,6 +344,36 @@ impl GpuRenderer {
     /// What has been uploaded so far, and the GPU memory allocated.
     pub fn uploads(&self) -> UploadStats {
         self.uploads
+    }
+
+    /// The shader constants this renderer compiles its shaders with (the slice
+    /// renderer's too, so that both read the scene's group alike).
+    pub(crate) fn specialisation(&self) -> Specialisation {
+        Specialisation {
+            f64: self.f64,
+            stack: self.layout.depth,
+            workgroup: self.wg,
+            chunks: self.layout.chunk_len.len(),
+            format: self.layout.format,
+            storage: self.storage,
+            shape: self.shape,
+        }
+    }
+
+    /// The scene's bind group layout.
+    pub(crate) fn scene_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.pipelines.scene_layout
+    }
+
+    /// The scene's bind group of the last [`prepare_scene`](Self::prepare_scene).
+    pub(crate) fn scene_bind_group(&self) -> Option<&wgpu::BindGroup> {
+        self.scene.as_ref().map(|s| &s.group)
+    }
+
+    /// Per block, whether the last prepared transfer function can show it (its brick is
+    /// then resident); `None` before the first frame.
+    pub(crate) fn visible_blocks(&self) -> Option<&[bool]> {
+        self.tf.as_ref().map(|t| t.words.needed.as_slice())
     }
 
     /// Compile `tf` against this field's range and domain size (as the CPU renderer).

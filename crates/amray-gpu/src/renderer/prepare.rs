@@ -60,15 +60,39 @@ impl GpuRenderer {
         opts: &RenderOptions,
     ) -> Result<PreparedFrame> {
         let start = Instant::now();
-        let frame = camera.frame(width, height)?;
         let groups = self.check_size(width, height)?;
+        let variant = self.prepare_scene(camera, width, height, optics, opts)?;
+        self.ensure_output(width, height)?;
+        let pipeline = self.pipelines.compile(&self.ctx.device, variant)?;
+        Ok(PreparedFrame {
+            serial: self.serial,
+            width,
+            height,
+            groups,
+            pipeline,
+            start,
+        })
+    }
+
+    /// What the ray caster and the slice renderer (`crate::slices`) both need for a
+    /// frame: the transfer function's words, the bricks it can read resident, the
+    /// scene's bind group, and the frame's uniforms written; the variant of the shader
+    /// constants the frame runs (`skip` as `opts` says).
+    pub(crate) fn prepare_scene(
+        &mut self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        optics: &Optics,
+        opts: &RenderOptions,
+    ) -> Result<Variant> {
+        let frame = camera.frame(width, height)?;
         self.prepare_tf(optics)?;
         let primary = self.make_resident(optics, false, opts.skip_empty)?;
         let second = match optics {
             Optics::Physical(_) => Some(self.make_resident(optics, true, opts.skip_empty)?),
             _ => None,
         };
-        self.ensure_output(width, height)?;
         self.scene_group(primary, second)?;
 
         let centred = self.cpu.bricks(optics).centering() == Centering::Cell;
@@ -81,7 +105,6 @@ impl GpuRenderer {
             nearest: opts.interpolation == Interpolation::Nearest && centred,
             skip: opts.skip_empty,
         };
-        let pipeline = self.pipelines.compile(&self.ctx.device, variant)?;
 
         let part = self.cpu.partition();
         let reals = FrameUniform::new(&frame, width, height, part, opts);
@@ -122,15 +145,10 @@ impl GpuRenderer {
             q.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
             self.last_params = Some(params);
         }
+        // The uniforms are this frame's now: a frame prepared before can no longer be
+        // encoded.
         self.serial += 1;
-        Ok(PreparedFrame {
-            serial: self.serial,
-            width,
-            height,
-            groups,
-            pipeline,
-            start,
-        })
+        Ok(variant)
     }
 
     /// The workgroups of a `width` x `height` frame, checked against the device's
