@@ -1,5 +1,6 @@
 //! The choice of renderer a front end offers — the CPU, the GPU, or `auto` (the GPU when
-//! an adapter works, else the CPU) — and one renderer type over both. The choice is made
+//! an adapter works, else the CPU), and the slice-based baseline (docs/design.md §7.1) on
+//! the GPU, the CPU, or either (`slices`, like `auto`) — and one renderer type over all. The choice is made
 //! here, beside the GPU renderer, because the `amray` library has no GPU dependency; the
 //! result says which backend was taken and why, and nothing here prints.
 
@@ -11,7 +12,13 @@ use amray::optics::{Optics, TransferFunction};
 use amray::render::{CpuRenderer, RenderOptions, RenderStats};
 use amray::{Hierarchy, Image};
 
-use crate::{GpuContext, GpuOptions, GpuRenderer, Result};
+use amray::image::Exposure;
+
+use crate::{GpuContext, GpuOptions, GpuRenderer, Result, SliceRenderer};
+
+/// The exposure a slice renderer scales its frame buffer by until
+/// [`Renderer::set_exposure`] says otherwise.
+const DEFAULT_EXPOSURE: Exposure = Exposure::Fixed(1.0);
 
 /// Which renderer to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -23,19 +30,44 @@ pub enum Backend {
     Gpu,
     /// The GPU when an adapter works, else the CPU.
     Auto,
+    /// The slice-based baseline: on the GPU when an adapter works, else on the CPU.
+    Slices,
+    /// The slice-based baseline's raster pipeline on the GPU ([`SliceRenderer`]).
+    SlicesGpu,
+    /// The slice-based baseline on the CPU (`CpuRenderer::render_slices`).
+    SlicesCpu,
 }
 
 impl Backend {
     /// Every backend, in the order front ends list them.
-    pub const ALL: [Backend; 3] = [Backend::Cpu, Backend::Gpu, Backend::Auto];
+    pub const ALL: [Backend; 6] = [
+        Backend::Cpu,
+        Backend::Gpu,
+        Backend::Auto,
+        Backend::Slices,
+        Backend::SlicesGpu,
+        Backend::SlicesCpu,
+    ];
 
-    /// The name front ends use (`cpu`, `gpu`, `auto`).
+    /// The name front ends use (`cpu`, `gpu`, `auto`, `slices`, `slices-gpu`,
+    /// `slices-cpu`).
     pub fn name(self) -> &'static str {
         match self {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
             Backend::Auto => "auto",
+            Backend::Slices => "slices",
+            Backend::SlicesGpu => "slices-gpu",
+            Backend::SlicesCpu => "slices-cpu",
         }
+    }
+
+    /// True for the slice-based baseline's backends.
+    pub fn is_slices(self) -> bool {
+        matches!(
+            self,
+            Backend::Slices | Backend::SlicesGpu | Backend::SlicesCpu
+        )
     }
 }
 
@@ -57,7 +89,8 @@ impl FromStr for Backend {
 /// Which backend a renderer runs on, and why.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BackendChoice {
-    /// [`Backend::Cpu`] or [`Backend::Gpu`], never `Auto`.
+    /// [`Backend::Cpu`], [`Backend::Gpu`], [`Backend::SlicesGpu`] or
+    /// [`Backend::SlicesCpu`]: never `Auto` or `Slices`.
     pub backend: Backend,
     /// Why: "asked for", the adapter chosen, or why the GPU could not be used.
     pub reason: String,
@@ -69,12 +102,16 @@ impl fmt::Display for BackendChoice {
     }
 }
 
-/// A renderer of either kind.
+/// A renderer of any kind.
 pub enum Renderer {
     /// CPU.
     Cpu(Box<CpuRenderer>),
     /// GPU (it keeps a CPU renderer's partition and bricks too).
     Gpu(Box<GpuRenderer>),
+    /// The slice-based baseline on the GPU, and the exposure its scale comes from.
+    SlicesGpu(Box<SliceRenderer>, Exposure),
+    /// The slice-based baseline on the CPU, and the exposure its scale comes from.
+    SlicesCpu(Box<CpuRenderer>, Exposure),
 }
 
 impl Renderer {
@@ -111,52 +148,83 @@ impl Renderer {
                 ),
             }
         };
-        let fallback = |cpu: CpuRenderer, e: crate::Error| {
-            (
-                Renderer::Cpu(Box::new(cpu)),
-                BackendChoice {
-                    backend: Backend::Cpu,
-                    reason: format!("auto: no usable GPU ({e}); using the CPU"),
-                },
-            )
+        let fallback = |cpu: CpuRenderer, e: crate::Error, slices: bool| {
+            let reason = format!(
+                "{}: no usable GPU ({e}); using the CPU",
+                if slices { "slices" } else { "auto" }
+            );
+            let (r, backend) = if slices {
+                let r = Renderer::SlicesCpu(Box::new(cpu), DEFAULT_EXPOSURE);
+                (r, Backend::SlicesCpu)
+            } else {
+                (Renderer::Cpu(Box::new(cpu)), Backend::Cpu)
+            };
+            (r, BackendChoice { backend, reason })
+        };
+        let asked = |backend| BackendChoice {
+            backend,
+            reason: "asked for".into(),
+        };
+        let slices = |g: GpuRenderer| -> Result<(Renderer, BackendChoice)> {
+            let mut choice = gpu_choice(&g);
+            choice.backend = Backend::SlicesGpu;
+            let s = SliceRenderer::new(g)?;
+            Ok((Renderer::SlicesGpu(Box::new(s), DEFAULT_EXPOSURE), choice))
         };
         match backend {
-            Backend::Cpu => Ok((
-                Renderer::Cpu(Box::new(cpu)),
-                BackendChoice {
-                    backend: Backend::Cpu,
-                    reason: "asked for".into(),
-                },
+            Backend::Cpu => Ok((Renderer::Cpu(Box::new(cpu)), asked(Backend::Cpu))),
+            Backend::SlicesCpu => Ok((
+                Renderer::SlicesCpu(Box::new(cpu), DEFAULT_EXPOSURE),
+                asked(Backend::SlicesCpu),
             )),
             Backend::Gpu => {
                 let g = GpuRenderer::with_options(GpuContext::new()?, cpu, options)?;
                 let choice = gpu_choice(&g);
                 Ok((Renderer::Gpu(Box::new(g)), choice))
             }
-            Backend::Auto => {
+            Backend::SlicesGpu => {
+                slices(GpuRenderer::with_options(GpuContext::new()?, cpu, options)?)
+            }
+            Backend::Auto | Backend::Slices => {
+                let is_slices = backend == Backend::Slices;
                 let ctx = match GpuContext::new() {
                     Ok(ctx) => ctx,
-                    Err(e) => return Ok(fallback(cpu, e)),
+                    Err(e) => return Ok(fallback(cpu, e, is_slices)),
                 };
                 let (h, field) = (cpu.hierarchy().clone(), cpu.field_name().to_string());
+                // The CPU state went into a failed attempt (a device too small for the
+                // data, say): build it again.
+                let rebuild = |e| Ok(fallback(CpuRenderer::new(&h, &field)?, e, is_slices));
                 match GpuRenderer::with_options(ctx, cpu, options) {
+                    Ok(g) if is_slices => match slices(g) {
+                        Ok(r) => Ok(r),
+                        Err(e) => rebuild(e),
+                    },
                     Ok(g) => {
                         let choice = gpu_choice(&g);
                         Ok((Renderer::Gpu(Box::new(g)), choice))
                     }
-                    // The CPU state went into the failed attempt (a device too small
-                    // for the data, say): build it again.
-                    Err(e) => Ok(fallback(CpuRenderer::new(&h, &field)?, e)),
+                    Err(e) => rebuild(e),
                 }
             }
+        }
+    }
+
+    /// The exposure the slice renderers scale their frame buffer by (docs/design.md
+    /// §7.1: the tone map's fixed exposure, or `auto`); the other renderers ignore it.
+    pub fn set_exposure(&mut self, exposure: Exposure) {
+        match self {
+            Renderer::SlicesGpu(_, e) | Renderer::SlicesCpu(_, e) => *e = exposure,
+            Renderer::Cpu(_) | Renderer::Gpu(_) => {}
         }
     }
 
     /// The CPU-side state (partition, bricks, build timings).
     pub fn cpu(&self) -> &CpuRenderer {
         match self {
-            Renderer::Cpu(c) => c,
+            Renderer::Cpu(c) | Renderer::SlicesCpu(c, _) => c,
             Renderer::Gpu(g) => g.cpu(),
+            Renderer::SlicesGpu(s, _) => s.cpu(),
         }
     }
 
@@ -198,8 +266,41 @@ impl Renderer {
                 progress(1, 1);
                 frame
             }
+            Renderer::SlicesGpu(s, exposure) => {
+                progress(0, 1);
+                let scale = slice_scale(s.cpu(), *exposure, camera, width, height, optics, opts)?;
+                let frame = s.render(camera, width, height, optics, opts, scale)?;
+                progress(1, 1);
+                frame
+            }
+            Renderer::SlicesCpu(c, exposure) => {
+                progress(0, 1);
+                let scale = slice_scale(c, *exposure, camera, width, height, optics, opts)?;
+                let frame = c.render_slices(camera, width, height, optics, opts, scale)?;
+                progress(1, 1);
+                frame
+            }
         })
     }
+}
+
+/// The slices' frame-buffer scale for `exposure` (docs/design.md §7.1).
+fn slice_scale(
+    cpu: &CpuRenderer,
+    exposure: Exposure,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    optics: &Optics,
+    opts: &RenderOptions,
+) -> Result<f32> {
+    let _ = (cpu, camera, width, height, optics, opts);
+    // MERGE: replace by `Ok(cpu.slice_scale(camera, width, height, optics, opts, exposure)?)`
+    // once the CPU side's `slice_scale` is in main (until then `auto` scales by 1).
+    Ok(match exposure {
+        Exposure::Fixed(e) => e,
+        Exposure::Auto => 1.0,
+    })
 }
 
 #[cfg(test)]
@@ -212,7 +313,10 @@ mod tests {
             assert_eq!(b.name().parse::<Backend>().unwrap(), b);
         }
         let e = "vulkan".parse::<Backend>().unwrap_err().to_string();
-        assert!(e.contains("vulkan") && e.contains("cpu, gpu, auto"), "{e}");
+        assert!(
+            e.contains("vulkan") && e.contains("cpu, gpu, auto, slices, slices-gpu, slices-cpu"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -68,6 +68,8 @@ struct Prepared {
     first_backend: Backend,
     /// `--exposure`, if given.
     exposure: Option<Exposure>,
+    /// The exposure the slice backends scale their frame buffers by.
+    slice_exposure: Exposure,
     /// Whether the scene came from a file (`--scene` or `--from`), whose exposure stays.
     from_scene_file: bool,
 }
@@ -98,7 +100,8 @@ impl Prepared {
             // Free the previous output's bricks before building the next one's.
             self.current = None;
             let cpu = self.series.outputs()[k].renderer(&self.scene.field)?;
-            let (r, choice) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
+            let (mut r, choice) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
+            r.set_exposure(self.slice_exposure);
             if choice.backend != self.first_backend {
                 // `auto` took another backend than for the first output: say so.
                 println!("output {k}: {choice}");
@@ -155,8 +158,11 @@ fn prepare(
             f.range[1]
         );
     }
-    let (first_renderer, choice) = Renderer::from_cpu(args.backend, args.gpu.options(), first_cpu)?;
+    let (mut first_renderer, choice) =
+        Renderer::from_cpu(args.backend, args.gpu.options(), first_cpu)?;
     report_choice(args.backend, &choice);
+    let slice_exposure = render::slice_exposure(args, &scene);
+    first_renderer.set_exposure(slice_exposure);
     let current = Current::new(0, first_renderer, &scene.transfer_function)?;
     Ok(Prepared {
         scene,
@@ -166,6 +172,7 @@ fn prepare(
         gpu: args.gpu.options(),
         first_backend: choice.backend,
         exposure: args.exposure,
+        slice_exposure,
         from_scene_file: base_file.is_some(),
     })
 }

@@ -11,7 +11,7 @@ use amray::camera::{Axis, Lens};
 use amray::image::{Exposure, ImageFormat, write_image};
 use amray::optics::physical::{Filter, PhysicalTf, parse_filters};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
-use amray::render::Interpolation;
+use amray::render::{Interpolation, SlicePrecision};
 use amray::scene::{DataSource, Provenance, Scene};
 use amray_gpu::{Backend, Renderer};
 
@@ -127,9 +127,15 @@ pub struct RenderArgs {
     /// Background colour `R,G,B` (linear, 0..1) composited through the transmittance.
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true)]
     pub background: Option<[f64; 3]>,
-    /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
+    /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU); the
+    /// slice-based baseline: slices (on the GPU when an adapter exists, else the CPU),
+    /// slices-gpu or slices-cpu.
     #[arg(long, default_value = "cpu", value_parser = backend_parser())]
     pub backend: Backend,
+    /// Frame-buffer precision of the slice backends: f32, f16 (their default) or u8 (the
+    /// 2006 default, RGBA8).
+    #[arg(long, value_parser = slice_precision_parser())]
+    pub slice_precision: Option<SlicePrecision>,
     #[command(flatten)]
     pub gpu: GpuArgs,
 }
@@ -190,6 +196,14 @@ fn parse_triple(s: &str) -> Result<[f64; 3], String> {
     parse_list::<3>(s)
 }
 
+/// The parser of `--slice-precision`: the library's names, listed in `--help` and in the
+/// error for any other value.
+fn slice_precision_parser() -> impl clap::builder::TypedValueParser<Value = SlicePrecision> {
+    use clap::builder::TypedValueParser;
+    let names = SlicePrecision::ALL.map(SlicePrecision::name);
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<SlicePrecision>())
+}
+
 fn parse_exposure(s: &str) -> Result<Exposure, String> {
     s.parse()
 }
@@ -217,6 +231,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let (mut scene, _) = build_scene(args, base, args.scene.as_deref(), data, h)?;
     let (mut renderer, choice) = Renderer::new(args.backend, args.gpu.options(), h, &scene.field)?;
     report_choice(args.backend, &choice);
+    renderer.set_exposure(slice_exposure(args, &scene));
     let optics = renderer.optics(&scene.transfer_function)?;
     let frame = scene.camera.frame(scene.image.width, scene.image.height)?;
     if let Some(up) = frame.up_replaced {
@@ -264,6 +279,16 @@ pub(super) fn load_scene(path: Option<&std::path::Path>) -> Result<Option<Scene>
         Some(p) => Some(Scene::load(p)?),
         None => None,
     })
+}
+
+/// The exposure the slice backends scale their frame buffer by: `auto` where the image's
+/// exposure is measured, else the scene's.
+pub(super) fn slice_exposure(args: &RenderArgs, scene: &Scene) -> Exposure {
+    if auto_exposure(args, scene) {
+        Exposure::Auto
+    } else {
+        Exposure::Fixed(scene.tone_map.exposure)
+    }
 }
 
 /// Whether the exposure is measured from the image: `--exposure auto`, or where no
@@ -335,6 +360,10 @@ pub(super) fn build_scene(
     if let Some(s) = args.step {
         scene.render.step = s;
         provenance.set("render.step", "--step");
+    }
+    if let Some(p) = args.slice_precision {
+        scene.render.slice_precision = p;
+        provenance.set("render.slice_precision", "--slice-precision");
     }
     if let Some(t) = args.termination {
         scene.render.termination = t;
