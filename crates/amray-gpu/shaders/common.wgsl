@@ -435,3 +435,35 @@ fn physical(b: Brick, at: At, v: f32) -> Physical {
     let k = vec3<f32>(params.extinction_r, params.extinction_g, params.extinction_b) * rho;
     return Physical(emission, k);
 }
+
+// A segment of length `dt`: the emission's weight `w` and the transmittance's factor
+// `ex = e^{−κ dt}`, per channel (grey segments fill x only).
+struct Segment {
+    w: vec3<f32>,
+    ex: vec3<f32>,
+};
+
+// `RayState::segment_grey`: `w = (1 − e^{−τ})/κ`, or its series below τ = 0.01.
+fn grey_segment(k: f32, dt: f32) -> Segment {
+    let tau = k * dt;
+    let ex = exp(-tau);
+    var w: f32;
+    if (tau > 0.01) {
+        w = (1.0 - ex) / k;
+    } else {
+        w = dt * (1.0 - tau * (0.5 - tau / 6.0));
+    }
+    return Segment(vec3<f32>(w, 0.0, 0.0), vec3<f32>(ex, 0.0, 0.0));
+}
+
+// `Segment::exact` per channel, with `fast_exp::exp_neg`'s formula.
+fn physical_segment(k: vec3<f32>, dt: f32) -> Segment {
+    let tau = k * dt;
+    let ex = vec3<f32>(exp_neg(tau.x), exp_neg(tau.y), exp_neg(tau.z));
+    let w = vec3<f32>(
+        emitted(ex.x, k.x, tau.x, dt),
+        emitted(ex.y, k.y, tau.y, dt),
+        emitted(ex.z, k.z, tau.z, dt),
+    );
+    return Segment(w, ex);
+}

@@ -58,29 +58,15 @@ fn shade(ray: ptr<function, Ray>, b: Brick, c: vec3<f32>, dt: f32) {
         let s = physical(b, at, v);
         let emission = s.emission;
         let k = s.k;
-        let tau = k * dt;
-        let ex = vec3<f32>(exp_neg(tau.x), exp_neg(tau.y), exp_neg(tau.z));
-        let w = vec3<f32>(
-            emitted(ex.x, k.x, tau.x, dt),
-            emitted(ex.y, k.y, tau.y, dt),
-            emitted(ex.z, k.z, tau.z, dt),
-        );
-        (*ray).radiance += (*ray).transmittance * (emission * w);
-        (*ray).transmittance *= ex;
+        let seg = physical_segment(k, dt);
+        (*ray).radiance += (*ray).transmittance * (emission * seg.w);
+        (*ray).transmittance *= seg.ex;
         return;
     }
     let e = lookup(v);
-    let k = e.w;
-    let tau = k * dt;
-    let ex = exp(-tau);
-    var w: f32;
-    if (tau > 0.01) {
-        w = (1.0 - ex) / k;
-    } else {
-        w = dt * (1.0 - tau * (0.5 - tau / 6.0));
-    }
-    (*ray).radiance += (*ray).transmittance * e.xyz * w;
-    (*ray).transmittance *= ex;
+    let seg = grey_segment(e.w, dt);
+    (*ray).radiance += (*ray).transmittance * e.xyz * seg.w.x;
+    (*ray).transmittance *= seg.ex.x;
 }
 
 fn invisible(b: Brick, q: vec3<u32>) -> bool {

@@ -87,30 +87,15 @@ fn slice_sample(position: vec4<f32>, slice: vec2<u32>) -> SliceSample {
     }
     if (OPTICS == 2u) {
         let ph = physical(b, at, v);
-        let k = ph.k;
-        let tau = k * dt;
-        let ex = vec3<f32>(exp_neg(tau.x), exp_neg(tau.y), exp_neg(tau.z));
-        let w = vec3<f32>(
-            emitted(ex.x, k.x, tau.x, dt),
-            emitted(ex.y, k.y, tau.y, dt),
-            emitted(ex.z, k.z, tau.z, dt),
-        );
-        s.colour = ph.emission * w;
-        s.alpha = vec3<f32>(1.0) - ex;
+        let seg = physical_segment(ph.k, dt);
+        s.colour = ph.emission * seg.w;
+        s.alpha = vec3<f32>(1.0) - seg.ex;
         return s;
     }
     let e = lookup(v);
-    let k = e.w;
-    let tau = k * dt;
-    let ex = exp(-tau);
-    var w: f32;
-    if (tau > 0.01) {
-        w = (1.0 - ex) / k;
-    } else {
-        w = dt * (1.0 - tau * (0.5 - tau / 6.0));
-    }
-    s.colour = e.xyz * w;
-    s.alpha = vec3<f32>(1.0 - ex);
+    let seg = grey_segment(e.w, dt);
+    s.colour = e.xyz * seg.w.x;
+    s.alpha = vec3<f32>(1.0 - seg.ex.x);
     return s;
 }
 

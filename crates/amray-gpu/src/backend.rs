@@ -329,4 +329,23 @@ mod tests {
         assert!(matches!(r, Renderer::Cpu(_)));
         assert_eq!(choice.backend, Backend::Cpu);
     }
+
+    /// The CPU slices are taken when asked for, say so, and take the exposure; only the
+    /// slice backends are slices.
+    #[test]
+    fn the_cpu_slices_are_taken_when_asked_for() {
+        let h = amray::synth::Preset::Data1
+            .generate(&amray::synth::SynthOptions::default())
+            .unwrap();
+        let (mut r, choice) =
+            Renderer::new(Backend::SlicesCpu, GpuOptions::default(), &h, "density").unwrap();
+        assert_eq!(choice.backend, Backend::SlicesCpu);
+        r.set_exposure(Exposure::Fixed(3.0));
+        assert!(matches!(r, Renderer::SlicesCpu(_, Exposure::Fixed(3.0))));
+        let slices: Vec<_> = Backend::ALL.into_iter().filter(|b| b.is_slices()).collect();
+        assert_eq!(
+            slices,
+            [Backend::Slices, Backend::SlicesGpu, Backend::SlicesCpu]
+        );
+    }
 }

@@ -298,3 +298,58 @@ fn an_axis_view_of_another_aspect_is_letterboxed_not_cropped() {
         }
     }
 }
+
+/// `--slice-precision` parses its three values and lists them for any other; a scene
+/// saved from a slice render records the precision and reproduces the image.
+#[test]
+fn slice_precision_parses_and_a_saved_scene_reproduces() {
+    let out = amray(&[
+        "render",
+        "--synth",
+        "data1",
+        "--slice-precision",
+        "f64",
+        "-o",
+        "x.png",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("f64") && err.contains("f32, f16, u8"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b, scene) = (
+        dir.path().join("a.npy"),
+        dir.path().join("b.npy"),
+        dir.path().join("s.toml"),
+    );
+    let base = [
+        "render",
+        "--synth",
+        "data1",
+        "--width",
+        "48",
+        "--backend",
+        "slices",
+    ];
+    let mut first = base.to_vec();
+    first.extend(["--slice-precision", "f32", "--exposure", "2", "-o"]);
+    first.extend([a.to_str().unwrap(), "--save-scene", scene.to_str().unwrap()]);
+    let stdout = amray_ok(&first);
+    if !stdout.contains("backend slices-gpu") {
+        eprintln!("note: no GPU adapter, the CPU slices ran: {stdout}");
+    }
+    let saved = std::fs::read_to_string(&scene).unwrap();
+    assert!(saved.contains("slice_precision = \"f32\""), "{saved}");
+    let mut again = vec![
+        "render",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--backend",
+        "slices",
+    ];
+    again.extend(["-o", b.to_str().unwrap()]);
+    amray_ok(&again);
+    let (shape, first) = read_npy(&a);
+    assert_eq!(shape[..2], [48, 48]);
+    assert_eq!(first, read_npy(&b).1);
+    assert!(first.iter().any(|&v| v > 0.0), "the slices show something");
+}

@@ -6,8 +6,7 @@
 //!
 //! On the host rather than in a vertex shader: the clipping is a few lines of f64 here,
 //! testable without an adapter, and reading the boxes in the vertex stage would need
-//! vertex-stage storage, which downlevel adapters lack; on lavapipe building data3's
-//! slices is a small part of a frame (`examples/slices_fps.rs` prints both).
+//! vertex-stage storage, which downlevel adapters lack.
 //!
 //! Each box is dilated by [`DILATE`] cells before clipping, so a rasteriser's edge ties
 //! never drop a pixel whose ray meets the plane inside the box: the fragment shader
@@ -82,7 +81,9 @@ impl SliceGeometry {
                 // Planes behind the eye are met by no ray (t < 0).
                 k_lo = k_lo.max(0.0);
             }
-            if !(k_lo <= k_hi) || k_hi - k_lo > i32::MAX as f64 || k_lo < i32::MIN as f64 {
+            // NaN bounds (a degenerate frame) compare false: no slices.
+            let in_range = k_lo <= k_hi && k_lo >= i32::MIN as f64 && k_hi <= i32::MAX as f64;
+            if !in_range {
                 continue;
             }
             let mut k = k_hi;
