@@ -21,6 +21,9 @@
 //!   is in the `format` module and at `F16_TOLERANCE` in `tests/gpu_matches_cpu.rs`).
 //! - Uploads are lazy: a brick is uploaded the first time a frame can read it, then kept
 //!   ([`GpuRenderer::uploads`] counts them).
+//! - [`SliceRenderer`] is the slice-based baseline of docs/design.md §7.1 on the same
+//!   device and resources: slice polygons rasterised back to front with hardware
+//!   blending into f32, f16 or u8 targets ([`Backend::Slices`]).
 //! - [`adapter_info`] describes the adapter for `amray info --gpu`.
 //!
 //! Tests compare against the CPU renderer on whatever adapter exists (Mesa lavapipe in
