@@ -21,6 +21,9 @@
 //!   is in the `format` module and at `F16_TOLERANCE` in `tests/gpu_matches_cpu.rs`).
 //! - Uploads are lazy: a brick is uploaded the first time a frame can read it, then kept
 //!   ([`GpuRenderer::uploads`] counts them).
+//! - [`SliceRenderer`] is the slice-based baseline of docs/design.md §7.1 on the same
+//!   device and resources: slice polygons rasterised back to front with hardware
+//!   blending into f32, f16 or u8 targets ([`Backend::Slices`]).
 //! - [`adapter_info`] describes the adapter for `amray info --gpu`.
 //!
 //! Tests compare against the CPU renderer on whatever adapter exists (Mesa lavapipe in
@@ -34,6 +37,7 @@ mod format;
 mod layout;
 mod renderer;
 mod shader;
+mod slices;
 mod storage;
 mod timer;
 mod tone;
@@ -44,4 +48,5 @@ pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;
 pub use renderer::{GpuOptions, GpuRenderer, PreparedFrame, Target, UploadStats};
+pub use slices::SliceRenderer;
 pub use storage::Storage;
