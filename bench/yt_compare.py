@@ -267,8 +267,10 @@ def write_markdown(record, json_path, md_path):
         "",
         "Wall time of each command, and its CPU time (user + system of the process and its "
         "children), median of the rounds; the two commands alternate within each round, so "
-        "both see the same load on a shared host. amray's rayon and yt's OpenMP (if built "
-        "with it) may use every core.",
+        "both see the same load on a shared host. Both may use every core: amray through "
+        "rayon, yt through OpenMP (the yt wheel links libgomp, and its lens leaves the "
+        "thread count at OpenMP's default). Where the load average exceeds the core count, "
+        "wall times stretch with the load and the CPU times are the steadier measure.",
         "",
         "| preset | amray wall s | yt wall s | yt / amray (wall) | amray CPU s | yt CPU s "
         "| yt / amray (CPU) | yt: load+setup / render / save s | load avg |",
@@ -498,6 +500,8 @@ def main(args):
     preset = run_preset(args, work, log)
     record = json.loads(out.read_text()) if out.exists() else {"presets": {}}
     record.update(machine=machine(), versions=versions(), command=args.command)
+    # Each preset keeps the versions and command it ran with; the page shows the latest.
+    preset.update(versions=record["versions"], command=args.command)
     record["presets"][args.preset] = preset
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=1) + "\n")
