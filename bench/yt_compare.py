@@ -21,6 +21,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import socket
 import statistics
 import subprocess
@@ -508,19 +509,29 @@ def main(args):
     print(f"wrote {out}")
     write_markdown(record, out, Path(args.markdown))
     print(f"wrote {args.markdown}")
+    if args.keep:
+        print(f"kept {work}")
+    else:
+        shutil.rmtree(work)  # the 4096² buffers alone are some 350 MB
 
 
 def parse(argv):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--preset", default="data2", choices=["data1", "data2", "data3"])
-    p.add_argument("--amray", default=str(REPO / "target/release/amray"))
-    p.add_argument("--venv", default=str(BENCH / ".venv-yt"))
+    p.add_argument("--preset", default="data2", choices=["data1", "data2", "data3"],
+                   help="synthetic dataset written as the plotfile (default data2)")
+    p.add_argument("--amray", default=str(REPO / "target/release/amray"),
+                   help="the amray binary (default target/release/amray)")
+    p.add_argument("--venv", default=str(BENCH / ".venv-yt"),
+                   help="virtual environment for yt, made when missing")
     p.add_argument("--runs", type=int, default=3, help="timing rounds (median)")
     p.add_argument("--timeout", type=float, default=900, help="seconds per child process")
     p.add_argument("--max-aligned", type=int, default=4096,
                    help="largest finest-level resolution to compare the projection at")
-    p.add_argument("--results", default=str(BENCH / "results"))
-    p.add_argument("--markdown", default=str(BENCH / "yt.md"))
+    p.add_argument("--results", default=str(BENCH / "results"),
+                   help="folder of yt-<hostname>.json")
+    p.add_argument("--markdown", default=str(BENCH / "yt.md"), help="page written")
+    p.add_argument("--keep", action="store_true",
+                   help="keep the work folder (plotfile, images, projections, log)")
     p.add_argument("--report-only", action="store_true",
                    help="only rewrite the Markdown page from this host's JSON")
     p.add_argument("--in-venv", action="store_true", help=argparse.SUPPRESS)
