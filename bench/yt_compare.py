@@ -286,12 +286,17 @@ def write_markdown(record, json_path, md_path):
             ph = " / ".join(fmt(statistics.median(q[k] for q in phases), ".1f")
                             for k in ("load_setup_s", "render_s", "save_s"))
         yt_wall = fmt(y.get("median_wall_s"))
-        if y["timed_out"]:
+        if y["timed_out"] and "median_wall_s" not in y:
+            yt_wall = f"> {max(r['wall_s'] for r in y['runs']):.0f} (timed out)"
+        elif y["timed_out"]:
             yt_wall += " (a run timed out)"
         load = f"{fmt(p['load_average_start'], '.1f')} → {fmt(p['load_average_end'], '.1f')}"
+        ratio = fmt(t.get("yt_over_amray_wall"), ".1f")
+        if "median_wall_s" not in y and y["runs"]:
+            ratio = f"> {max(r['wall_s'] for r in y['runs']) / a['median_wall_s']:.0f}"
         lines.append(
             f"| {name} | {fmt(a.get('median_wall_s'))} | {yt_wall} "
-            f"| {fmt(t.get('yt_over_amray_wall'), '.1f')} | {fmt(a.get('median_cpu_s'))} "
+            f"| {ratio} | {fmt(a.get('median_cpu_s'))} "
             f"| {fmt(y.get('median_cpu_s'))} | {fmt(t.get('yt_over_amray_cpu'), '.1f')} "
             f"| {ph} | {load} |")
     any_t = next(iter(presets.values()))["timing"]
