@@ -186,7 +186,7 @@ impl CpuRenderer {
     }
 
     /// What `optics` draw, with the classification kept for them if there is one.
-    fn volume<'a>(&'a self, optics: &'a Optics) -> Result<Volume<'a>> {
+    pub(super) fn volume<'a>(&'a self, optics: &'a Optics) -> Result<Volume<'a>> {
         let (key, bricks) = self.primary(optics);
         let classes = self.classes.get_or_build(key, optics, || {
             Classification::new(&self.partition, bricks, optics)

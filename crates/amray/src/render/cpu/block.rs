@@ -1,11 +1,13 @@
 //! One block visit: what marching a block needs for every ray crossing it
-//! ([`BlockMarch`]), and the scalar march of one ray's path through it, instantiated
-//! once per reconstruction × shading pair so that its inner loop branches on neither.
+//! ([`BlockMarch`]), the choice of its reconstruction × shading pair ([`with_sampler`],
+//! which instantiates a body once per pair so that its inner loop branches on neither;
+//! the slice baseline's body is another), and the scalar march of one ray's path
+//! through it.
 
 use super::Volume;
 use super::path::Path;
-use super::reconstruct::{Nearest, Trilinear};
-use super::shading::{EmitOnly, Grey, Physical};
+use super::reconstruct::{Nearest, Reconstruct, Trilinear};
+use super::shading::{EmitOnly, Grey, Physical, SampleShader};
 use super::skip::Skip;
 use crate::Centering;
 use crate::integrator::RayState;
@@ -13,27 +15,31 @@ use crate::optics::Optics;
 use crate::render::{Interpolation, RenderOptions};
 
 /// What marching one block needs besides the ray: the same for every ray crossing it.
-pub(super) struct BlockMarch<'v> {
-    pub(super) block: usize,
+pub(in crate::render) struct BlockMarch<'v> {
+    pub(in crate::render) block: usize,
     /// The block's level.
-    pub(super) level: usize,
-    pub(super) values: &'v [f32],
-    pub(super) dims: [usize; 3],
+    pub(in crate::render) level: usize,
+    pub(in crate::render) values: &'v [f32],
+    pub(in crate::render) dims: [usize; 3],
     /// Per-level step `h = s · min dx`.
-    pub(super) h: f64,
-    pub(super) dx: [f64; 3],
-    pub(super) prob_lo: [f64; 3],
+    pub(in crate::render) h: f64,
+    pub(in crate::render) dx: [f64; 3],
+    pub(in crate::render) prob_lo: [f64; 3],
     /// The brick's first sample index.
-    pub(super) lo: [i64; 3],
+    pub(in crate::render) lo: [i64; 3],
     /// 0.5 for cell centres, 0 for vertices.
-    pub(super) shift: f64,
-    pub(super) nearest: bool,
-    pub(super) skip: Skip<'v>,
-    pub(super) stop_below: f32,
+    pub(in crate::render) shift: f64,
+    pub(in crate::render) nearest: bool,
+    pub(in crate::render) skip: Skip<'v>,
+    pub(in crate::render) stop_below: f32,
 }
 
 impl<'v> BlockMarch<'v> {
-    pub(super) fn new(volume: &'v Volume, opts: &RenderOptions, block: usize) -> BlockMarch<'v> {
+    pub(in crate::render) fn new(
+        volume: &'v Volume,
+        opts: &RenderOptions,
+        block: usize,
+    ) -> BlockMarch<'v> {
         let part = volume.partition;
         let brick = volume.bricks.get(block);
         let level = part.blocks()[block].level as usize;
@@ -75,6 +81,15 @@ impl<'v> BlockMarch<'v> {
     }
 }
 
+/// What to do with a block's reconstruction and shading once chosen: the generic body
+/// [`with_sampler`] instantiates once per reconstruction × shading pair.
+pub(in crate::render) trait BlockSampler {
+    /// What the body returns.
+    type Out;
+    /// Run the body with the block's reconstruction `rec` and shading `shade`.
+    fn run<R: Reconstruct>(self, rec: &R, shade: &impl SampleShader) -> Self::Out;
+}
+
 /// March one ray's `path` through the block `blk`, one sample at a time; returns the
 /// samples taken and the sample positions skipped as invisible.
 pub(super) fn march_path(
@@ -83,35 +98,45 @@ pub(super) fn march_path(
     path: &Path,
     ray: &mut RayState,
 ) -> (u64, u64) {
-    let (values, dims, nearest, stop_below) = (blk.values, blk.dims, blk.nearest, blk.stop_below);
-    let skip = &blk.skip;
-    // One loop per (reconstruction, optics) pair, so the inner loop has no branches on
-    // either and the grey colormap case needs one exponential per sample.
-    match (volume.optics, nearest) {
-        (Optics::Projection, true) => path.run(
-            ray,
-            stop_below,
-            skip,
-            &Nearest::new(values, dims),
-            &EmitOnly,
-        ),
-        (Optics::Projection, false) => path.run(
-            ray,
-            stop_below,
-            skip,
-            &Trilinear::new(values, dims),
-            &EmitOnly,
-        ),
-        (Optics::Table(t), true) => {
-            path.run(ray, stop_below, skip, &Nearest::new(values, dims), &Grey(t))
+    struct March<'a> {
+        path: &'a Path,
+        ray: &'a mut RayState,
+        stop_below: f32,
+        skip: &'a Skip<'a>,
+    }
+    impl BlockSampler for March<'_> {
+        type Out = (u64, u64);
+        #[inline(always)]
+        fn run<R: Reconstruct>(self, rec: &R, shade: &impl SampleShader) -> (u64, u64) {
+            self.path
+                .run(self.ray, self.stop_below, self.skip, rec, shade)
         }
-        (Optics::Table(t), false) => path.run(
-            ray,
-            stop_below,
-            skip,
-            &Trilinear::new(values, dims),
-            &Grey(t),
-        ),
+    }
+    let march = March {
+        path,
+        ray,
+        stop_below: blk.stop_below,
+        skip: &blk.skip,
+    };
+    with_sampler(volume, blk, march)
+}
+
+/// Run `body` with the reconstruction and shading of block `blk` under the volume's
+/// optics: one instantiation per (reconstruction, optics) pair, so the body's inner
+/// loop has no branches on either and the grey colormap case needs one exponential per
+/// sample.
+#[inline(always)]
+pub(in crate::render) fn with_sampler<B: BlockSampler>(
+    volume: &Volume,
+    blk: &BlockMarch,
+    body: B,
+) -> B::Out {
+    let (values, dims, nearest) = (blk.values, blk.dims, blk.nearest);
+    match (volume.optics, nearest) {
+        (Optics::Projection, true) => body.run(&Nearest::new(values, dims), &EmitOnly),
+        (Optics::Projection, false) => body.run(&Trilinear::new(values, dims), &EmitOnly),
+        (Optics::Table(t), true) => body.run(&Nearest::new(values, dims), &Grey(t)),
+        (Optics::Table(t), false) => body.run(&Trilinear::new(values, dims), &Grey(t)),
         (Optics::Physical(p), nearest) => {
             // Without temperature bricks every sample is as cold as the table goes
             // (made only then: this runs once per block a ray crosses).
@@ -128,9 +153,9 @@ pub(super) fn march_path(
                 temperature,
             };
             if nearest {
-                path.run(ray, stop_below, skip, &Nearest::new(values, dims), &shade)
+                body.run(&Nearest::new(values, dims), &shade)
             } else {
-                path.run(ray, stop_below, skip, &Trilinear::new(values, dims), &shade)
+                body.run(&Trilinear::new(values, dims), &shade)
             }
         }
     }

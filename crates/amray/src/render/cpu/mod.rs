@@ -15,19 +15,19 @@
 //! it does to the ray), `skip` (invisible macrocells), and on x86-64 the lane code:
 //! `lanes`, `lane_block` and `ray_packets`.
 
-mod block;
+pub(in crate::render) mod block;
 #[cfg(target_arch = "x86_64")]
 mod lane_block;
 #[cfg(target_arch = "x86_64")]
 mod lanes;
 mod path;
-mod ray;
+pub(in crate::render) mod ray;
 #[cfg(target_arch = "x86_64")]
 mod ray_packets;
-mod reconstruct;
-mod shading;
-mod skip;
-mod tiles;
+pub(in crate::render) mod reconstruct;
+pub(in crate::render) mod shading;
+pub(in crate::render) mod skip;
+pub(in crate::render) mod tiles;
 mod volume;
 
 pub use ray::{cast, integrate_ray};

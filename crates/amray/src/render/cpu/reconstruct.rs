@@ -6,7 +6,7 @@
 /// How a value is reconstructed at a brick coordinate (0 = the first sample): first
 /// located (indices and weights, computed once per sample), then fetched from one or
 /// more arrays laid out as the brick.
-pub(super) trait Reconstruct {
+pub(in crate::render) trait Reconstruct {
     /// A located sample.
     type At: Copy;
     /// `corner` is `floor(c + BIAS)` per axis inside the brick (clamped outside).
@@ -21,10 +21,10 @@ pub(super) trait Reconstruct {
 }
 
 /// Per-axis limits of a brick, precomputed once per block visit.
-pub(super) struct Extent {
-    pub(super) sy: usize,
-    pub(super) sz: usize,
-    pub(super) max_c: [f32; 3],
+pub(in crate::render) struct Extent {
+    pub(in crate::render) sy: usize,
+    pub(in crate::render) sz: usize,
+    pub(in crate::render) max_c: [f32; 3],
     max_i: [i32; 3],
 }
 
@@ -60,13 +60,13 @@ fn floor_limited(v: f32) -> i32 {
 }
 
 /// The value of the nearest sample (exact for cell-centred piecewise-constant data).
-pub(super) struct Nearest<'a> {
+pub(in crate::render) struct Nearest<'a> {
     values: &'a [f32],
     e: Extent,
 }
 
 impl<'a> Nearest<'a> {
-    pub(super) fn new(values: &'a [f32], dims: [usize; 3]) -> Nearest<'a> {
+    pub(in crate::render) fn new(values: &'a [f32], dims: [usize; 3]) -> Nearest<'a> {
         Nearest {
             values,
             e: Extent::new(dims),
@@ -76,7 +76,7 @@ impl<'a> Nearest<'a> {
 
 /// A nearest look-up: the sample's index and its corner.
 #[derive(Clone, Copy)]
-pub(super) struct NearestAt {
+pub(in crate::render) struct NearestAt {
     index: usize,
     q: [usize; 3],
 }
@@ -116,17 +116,17 @@ impl Reconstruct for Nearest<'_> {
 }
 
 /// Trilinear interpolation between the eight surrounding samples.
-pub(super) struct Trilinear<'a> {
-    pub(super) values: &'a [f32],
-    pub(super) e: Extent,
+pub(in crate::render) struct Trilinear<'a> {
+    pub(in crate::render) values: &'a [f32],
+    pub(in crate::render) e: Extent,
     /// Offsets to the +x, +y, +z neighbours (0 on an axis with one sample).
-    pub(super) step: [usize; 3],
+    pub(in crate::render) step: [usize; 3],
     /// Largest valid lower corner per axis.
-    pub(super) corner: [i32; 3],
+    pub(in crate::render) corner: [i32; 3],
 }
 
 impl<'a> Trilinear<'a> {
-    pub(super) fn new(values: &'a [f32], dims: [usize; 3]) -> Trilinear<'a> {
+    pub(in crate::render) fn new(values: &'a [f32], dims: [usize; 3]) -> Trilinear<'a> {
         let e = Extent::new(dims);
         let step = [
             usize::from(dims[0] > 1),
@@ -152,7 +152,7 @@ impl<'a> Trilinear<'a> {
 
 /// A trilinear look-up: the lower corner, its index and the weights.
 #[derive(Clone, Copy)]
-pub(super) struct TrilinearAt {
+pub(in crate::render) struct TrilinearAt {
     base: usize,
     f: [f32; 3],
     q: [usize; 3],

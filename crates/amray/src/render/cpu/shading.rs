@@ -8,12 +8,12 @@ use crate::optics::Table;
 use crate::optics::physical::PhysicalOptics;
 
 /// What a sample does to a ray over length `dt`, given where it was located.
-pub(super) trait SampleShader {
+pub(in crate::render) trait SampleShader {
     fn segment<R: Reconstruct>(&self, rec: &R, at: &R::At, dt: f32) -> Segment;
 }
 
 /// Projection: emission equals the value, no absorption.
-pub(super) struct EmitOnly;
+pub(in crate::render) struct EmitOnly;
 
 impl SampleShader for EmitOnly {
     #[inline(always)]
@@ -23,7 +23,7 @@ impl SampleShader for EmitOnly {
 }
 
 /// A colormap table with grey extinction.
-pub(super) struct Grey<'a>(pub(super) &'a Table);
+pub(in crate::render) struct Grey<'a>(pub(in crate::render) &'a Table);
 
 impl SampleShader for Grey<'_> {
     #[inline(always)]
@@ -35,9 +35,9 @@ impl SampleShader for Grey<'_> {
 
 /// The physical model: density from the reconstructed bricks, `log10 T` from the
 /// temperature bricks at the same position, per-channel extinction.
-pub(super) struct Physical<'a> {
-    pub(super) optics: &'a PhysicalOptics,
-    pub(super) temperature: &'a [f32],
+pub(in crate::render) struct Physical<'a> {
+    pub(in crate::render) optics: &'a PhysicalOptics,
+    pub(in crate::render) temperature: &'a [f32],
 }
 
 impl SampleShader for Physical<'_> {

@@ -5,15 +5,15 @@
 use crate::brick::MACRO_SHIFT;
 
 /// Which macrocells of the current brick are invisible (empty: skip nothing).
-pub(super) struct Skip<'a> {
-    pub(super) invisible: &'a [bool],
-    pub(super) dims: [usize; 3],
+pub(in crate::render) struct Skip<'a> {
+    pub(in crate::render) invisible: &'a [bool],
+    pub(in crate::render) dims: [usize; 3],
 }
 
 impl Skip<'_> {
     /// The macrocell holding sample corner `q`, if it is invisible.
     #[inline(always)]
-    pub(super) fn invisible_cell(&self, q: [usize; 3]) -> Option<[usize; 3]> {
+    pub(in crate::render) fn invisible_cell(&self, q: [usize; 3]) -> Option<[usize; 3]> {
         if self.invisible.is_empty() {
             return None;
         }
@@ -31,7 +31,13 @@ impl Skip<'_> {
     /// underestimate only costs a look-up; the margin keeps f32 rounding of the sample
     /// positions from ever making it an overestimate.
     #[cold]
-    pub(super) fn run_length(&self, c: [f32; 3], m: [usize; 3], bias: f32, step: [f32; 3]) -> u64 {
+    pub(in crate::render) fn run_length(
+        &self,
+        c: [f32; 3],
+        m: [usize; 3],
+        bias: f32,
+        step: [f32; 3],
+    ) -> u64 {
         const MARGIN: f32 = 0.01;
         let edge = (1usize << MACRO_SHIFT) as f32;
         let mut k = f32::INFINITY;

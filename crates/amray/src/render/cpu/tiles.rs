@@ -15,7 +15,8 @@ use crate::camera::Frame;
 use crate::integrator::RayState;
 use crate::render::{RenderOptions, RenderStats};
 
-const TILE: u32 = 16;
+/// Tile side in pixels.
+pub(in crate::render) const TILE: u32 = 16;
 
 /// What the default loop ([`Kernel::Rays`](crate::render::Kernel::Rays)) runs on this CPU:
 /// `"avx2 ray packets"` (eight rays at a time) or `"scalar"`.
@@ -40,6 +41,20 @@ pub fn render_with_progress(
     opts: &RenderOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> (Image, RenderStats) {
+    render_tiles(frame, progress, |x0, y0| {
+        render_tile(volume, frame, opts, x0, y0)
+    })
+}
+
+/// The image of `frame` as tiles of [`TILE`]² pixels in parallel: `tile(x0, y0)` gives
+/// the states of the tile at `(x0, y0)` row by row (clipped to the image) with its
+/// (samples, skipped) counts; `progress(done, total)` is called as tiles finish. Shared
+/// by the ray caster and the slice baseline.
+pub(in crate::render) fn render_tiles(
+    frame: &Frame,
+    progress: &(dyn Fn(u64, u64) + Sync),
+    tile: impl Fn(u32, u32) -> (Vec<RayState>, u64, u64) + Sync,
+) -> (Image, RenderStats) {
     let start = std::time::Instant::now();
     let (w, h) = (frame.width(), frame.height());
     let tiles_x = w.div_ceil(TILE);
@@ -49,13 +64,7 @@ pub fn render_with_progress(
     let tiles: Vec<(Vec<RayState>, u64, u64)> = (0..tiles_x * tiles_y)
         .into_par_iter()
         .map(|t| {
-            let tile = render_tile(
-                volume,
-                frame,
-                opts,
-                (t % tiles_x) * TILE,
-                (t / tiles_x) * TILE,
-            );
+            let tile = tile((t % tiles_x) * TILE, (t / tiles_x) * TILE);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             tile
         })

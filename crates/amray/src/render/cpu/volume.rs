@@ -36,7 +36,7 @@ pub(in crate::render) struct Classification {
     /// Per brick: true when some macrocell of it is invisible.
     pub(super) any_invisible: Vec<bool>,
     /// Per kD-tree node: true when every block below it is invisible.
-    pub(super) pruned: Vec<bool>,
+    pub(in crate::render) pruned: Vec<bool>,
 }
 
 impl Classification {

@@ -1,4 +1,5 @@
-//! The precision of the slice renderer's frame buffer: what every blend is rounded to.
+//! The precision of the slice renderer's frame buffer: what every blend is rounded to
+//! (docs/design.md §7.1).
 
 use std::str::FromStr;
 
@@ -37,6 +38,22 @@ impl SlicePrecision {
     pub fn is_default(&self) -> bool {
         *self == SlicePrecision::default()
     }
+
+    /// `v` as this format stores it, back in f32: unchanged for `f32`; the nearest IEEE
+    /// half, ties to even (overflowing to infinity, as a half target does), for `f16`;
+    /// clamped to [0, 1] (NaN to 0) and rounded to the nearest multiple of 1/255, ties
+    /// to even, for `u8`.
+    #[inline(always)]
+    pub fn round(self, v: f32) -> f32 {
+        match self {
+            SlicePrecision::F32 => v,
+            SlicePrecision::F16 => half::f16::from_f32(v).to_f32(),
+            SlicePrecision::U8 => {
+                let v = if v > 0.0 { v.min(1.0) } else { 0.0 };
+                (v * 255.0).round_ties_even() / 255.0
+            }
+        }
+    }
 }
 
 impl FromStr for SlicePrecision {
@@ -68,5 +85,42 @@ mod tests {
         }
         let e = "f64".parse::<SlicePrecision>().unwrap_err().to_string();
         assert!(e.contains("f32, f16, u8"), "{e}");
+    }
+
+    #[test]
+    fn f16_rounds_to_nearest_even() {
+        let f16 = SlicePrecision::F16;
+        // Halves have 10 fraction bits: around 1 they are 2^-10 apart.
+        let ulp = 2f32.powi(-10);
+        assert_eq!(f16.round(1.0), 1.0);
+        // A tie between 1 (even) and 1 + ulp (odd) goes to 1; between 1 + ulp and
+        // 1 + 2 ulp (even) it goes up.
+        assert_eq!(f16.round(1.0 + 0.5 * ulp), 1.0);
+        assert_eq!(f16.round(1.0 + 1.5 * ulp), 1.0 + 2.0 * ulp);
+        // Off the tie: the nearest.
+        assert_eq!(f16.round(1.0 + 0.51 * ulp), 1.0 + ulp);
+        assert_eq!(f16.round(1.0 + 0.49 * ulp), 1.0);
+        assert_eq!(f16.round(65504.0), 65504.0);
+        assert_eq!(f16.round(1e6), f32::INFINITY);
+        // Subnormal halves exist: the smallest is 2^-24.
+        assert_eq!(f16.round(2f32.powi(-24)), 2f32.powi(-24));
+        assert_eq!(f16.round(0.4 * 2f32.powi(-24)), 0.0);
+    }
+
+    #[test]
+    fn u8_clamps_and_rounds_to_the_nearest_step() {
+        let u8 = SlicePrecision::U8;
+        assert_eq!(u8.round(-0.3), 0.0);
+        assert_eq!(u8.round(f32::NAN), 0.0);
+        assert_eq!(u8.round(1.7), 1.0);
+        assert_eq!(u8.round(f32::INFINITY), 1.0);
+        assert_eq!(u8.round(100.4 / 255.0), 100.0 / 255.0);
+        assert_eq!(u8.round(100.6 / 255.0), 101.0 / 255.0);
+        // Every stored value is a fixed point.
+        for q in 0..=255u8 {
+            let v = f32::from(q) / 255.0;
+            assert_eq!(u8.round(v), v, "{q}");
+        }
+        assert_eq!(SlicePrecision::F32.round(0.123_456_7), 0.123_456_7);
     }
 }
