@@ -1,7 +1,7 @@
 //! Frames per second of the CPU slice baseline (docs/design.md §7.1) against the CPU ray
 //! caster on the bench view (`render::bench_view`, colormap transfer function) at
 //! 760×700, for the presets given (default data1 data2 data3): the ray caster's default
-//! loop and its scalar loop, then slices in f16 and u8, each the median of N frames
+//! loop and its scalar loop, then slices in f32, f16 and u8, each the median of N frames
 //! after one warm-up, measured in the same run so that the ratios hold on a noisy
 //! machine. The slices' scale is the auto exposure (`CpuRenderer::slice_scale`).
 //!
@@ -32,7 +32,10 @@ fn main() -> amray::Result<()> {
         SIZE.1,
         rayon::current_num_threads()
     );
-    println!("preset  blocks  rays  scalar  slices-f16  slices-u8  f16/rays  f16/scalar");
+    println!(
+        "preset  blocks  rays (Msamples)  scalar  slices-f32  slices-f16 (Msamples)  slices-u8  \
+         f16/rays  f16/scalar"
+    );
     for name in presets {
         let h = Preset::from_name(&name)?.generate(&SynthOptions::default())?;
         let r = CpuRenderer::new(&h, "density")?;
@@ -64,10 +67,12 @@ fn main() -> amray::Result<()> {
         };
         let (fast, ms) = rays(Kernel::Rays)?;
         let (scalar, _) = rays(Kernel::Scalar)?;
+        let (f32, _) = slices(SlicePrecision::F32)?;
         let (f16, s16) = slices(SlicePrecision::F16)?;
         let (u8, _) = slices(SlicePrecision::U8)?;
         println!(
-            "{name}  {}  {fast:.2} ({:.1})  {scalar:.2}  {f16:.2} ({:.1})  {u8:.2}  {:.2}  {:.2}",
+            "{name}  {}  {fast:.2} ({:.1})  {scalar:.2}  {f32:.2}  {f16:.2} ({:.1})  {u8:.2}  {:.2}  \
+             {:.2}",
             r.partition().blocks().len(),
             ms as f64 / 1e6,
             s16 as f64 / 1e6,

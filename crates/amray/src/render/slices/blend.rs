@@ -10,11 +10,16 @@ use crate::integrator::{RayState, Segment};
 /// `C ← round(c · scale + (1 − α) C)`, `T ← round((1 − α) T)`.
 #[inline(always)]
 pub(super) fn blend(px: &mut RayState, s: &Segment, scale: f32, precision: SlicePrecision) {
+    // Radiance and transmittance rounded together (see `SlicePrecision::round8`).
+    let mut v = [0.0; 8];
     for c in 0..3 {
         let keep = s.transmittance[c];
-        px.radiance[c] = precision.round(s.radiance[c] * scale + keep * px.radiance[c]);
-        px.transmittance[c] = precision.round(keep * px.transmittance[c]);
+        v[c] = s.radiance[c] * scale + keep * px.radiance[c];
+        v[3 + c] = keep * px.transmittance[c];
     }
+    precision.round8(&mut v);
+    px.radiance = [v[0], v[1], v[2]];
+    px.transmittance = [v[3], v[4], v[5]];
 }
 
 #[cfg(test)]

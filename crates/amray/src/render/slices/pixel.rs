@@ -121,21 +121,24 @@ impl BlockSampler for Slices<'_> {
         let (first, end) = (first.ceil() as i64, end.ceil() as i64);
         // The slab a slice stands for, measured along this ray.
         let dt = (h / ray.dz) as f32;
-        // Brick coordinates c(t) = c0 + t·cd, as the ray caster's `Path` has them.
-        let mut c0 = [0.0; 3];
-        let mut cd = [0.0; 3];
+        // Brick coordinates c(t) = c0 + t·cd, as the ray caster's `Path` has them, at
+        // plane k's t = ((k + ½) h − z0) / dz: c = base + k · per_plane.
+        let mut base = [0.0; 3];
+        let mut per_plane = [0.0; 3];
         for a in 0..3 {
-            c0[a] = (ray.o[a] - blk.prob_lo[a]) / blk.dx[a] - blk.lo[a] as f64 - blk.shift;
-            cd[a] = ray.d[a] / blk.dx[a];
+            let c0 = (ray.o[a] - blk.prob_lo[a]) / blk.dx[a] - blk.lo[a] as f64 - blk.shift;
+            let cd = ray.d[a] / blk.dx[a];
+            base[a] = c0 + (0.5 * h - ray.z0) / ray.dz * cd;
+            per_plane[a] = h / ray.dz * cd;
         }
         let (mut taken, mut skipped) = (0, 0);
         for k in (first..end).rev() {
-            let t = ((k as f64 + 0.5) * h - ray.z0) / ray.dz;
+            let k = k as f64;
             // Written out: `array::map` is not reliably inlined in a sample loop.
             let c = [
-                (c0[0] + t * cd[0]) as f32,
-                (c0[1] + t * cd[1]) as f32,
-                (c0[2] + t * cd[2]) as f32,
+                (base[0] + k * per_plane[0]) as f32,
+                (base[1] + k * per_plane[1]) as f32,
+                (base[2] + k * per_plane[2]) as f32,
             ];
             let at = rec.locate(c);
             // An invisible sample blends as the identity.

@@ -3,6 +3,7 @@
 
 use std::str::FromStr;
 
+use half::slice::HalfFloatSliceExt;
 use serde::{Deserialize, Serialize};
 
 /// The frame buffer's channel format. Every blend's result is rounded to it, as a GPU's
@@ -50,8 +51,27 @@ impl SlicePrecision {
             SlicePrecision::F16 => half::f16::from_f32(v).to_f32(),
             SlicePrecision::U8 => {
                 let v = if v > 0.0 { v.min(1.0) } else { 0.0 };
-                (v * 255.0).round_ties_even() / 255.0
+                // Adding and taking away 2^23 rounds a value in [0, 2^23) to an integer,
+                // to nearest even (f32's own rounding): `round_ties_even` is a libm call
+                // on baseline x86-64, which has no rounding instruction.
+                const SHIFT: f32 = 8_388_608.0;
+                ((v * 255.0 + SHIFT) - SHIFT) / 255.0
             }
+        }
+    }
+
+    /// [`round`](Self::round) of eight values at once: for `f16`, one conversion there
+    /// and back for all of them (a blend rounds six), rather than a call each way per
+    /// value (a frame's f16 rounding took 30% of its time one value at a time).
+    #[inline(always)]
+    pub fn round8(self, v: &mut [f32; 8]) {
+        match self {
+            SlicePrecision::F16 => {
+                let mut h = [half::f16::ZERO; 8];
+                h.convert_from_f32_slice(v);
+                h.convert_to_f32_slice(v);
+            }
+            _ => *v = v.map(|x| self.round(x)),
         }
     }
 }
@@ -108,6 +128,24 @@ mod tests {
     }
 
     #[test]
+    fn eight_at_once_round_as_one_at_a_time() {
+        let mut rng = crate::testing::SplitMix::new(5);
+        for p in SlicePrecision::ALL {
+            for _ in 0..2000 {
+                let scale = [1e-9, 1e-5, 1.0, 1e3, 1e6][rng.range(0, 5) as usize];
+                let mut v = [0.0f32; 8];
+                for x in &mut v {
+                    *x = ((rng.unit() - 0.2) * scale) as f32;
+                }
+                v[7] = f32::from_bits(v[6].to_bits() | 0x1000); // near an f16 tie
+                let want = v.map(|x| p.round(x));
+                p.round8(&mut v);
+                assert_eq!(v.map(f32::to_bits), want.map(f32::to_bits), "{p:?}");
+            }
+        }
+    }
+
+    #[test]
     fn u8_clamps_and_rounds_to_the_nearest_step() {
         let u8 = SlicePrecision::U8;
         assert_eq!(u8.round(-0.3), 0.0);
@@ -116,6 +154,13 @@ mod tests {
         assert_eq!(u8.round(f32::INFINITY), 1.0);
         assert_eq!(u8.round(100.4 / 255.0), 100.0 / 255.0);
         assert_eq!(u8.round(100.6 / 255.0), 101.0 / 255.0);
+        // The same as `round_ties_even`, ties included.
+        for i in 0..=(4 * 255 * 8) {
+            let v = i as f32 / (4.0 * 255.0 * 8.0);
+            assert_eq!(u8.round(v), (v * 255.0).round_ties_even() / 255.0, "{v}");
+        }
+        assert_eq!(u8.round(0.5 / 255.0), 0.0);
+        assert_eq!(u8.round(1.5 / 255.0), 2.0 / 255.0);
         // Every stored value is a fixed point.
         for q in 0..=255u8 {
             let v = f32::from(q) / 255.0;
