@@ -268,39 +268,19 @@ impl Renderer {
             }
             Renderer::SlicesGpu(s, exposure) => {
                 progress(0, 1);
-                let scale = slice_scale(s.cpu(), *exposure, camera, width, height, optics, opts)?;
+                let scale = s
+                    .cpu()
+                    .slice_scale(camera, width, height, optics, opts, *exposure)?;
                 let frame = s.render(camera, width, height, optics, opts, scale)?;
                 progress(1, 1);
                 frame
             }
             Renderer::SlicesCpu(c, exposure) => {
-                progress(0, 1);
-                let scale = slice_scale(c, *exposure, camera, width, height, optics, opts)?;
-                let frame = c.render_slices(camera, width, height, optics, opts, scale)?;
-                progress(1, 1);
-                frame
+                let scale = c.slice_scale(camera, width, height, optics, opts, *exposure)?;
+                c.render_slices_with_progress(camera, width, height, optics, opts, scale, progress)?
             }
         })
     }
-}
-
-/// The slices' frame-buffer scale for `exposure` (docs/design.md §7.1).
-fn slice_scale(
-    cpu: &CpuRenderer,
-    exposure: Exposure,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-    optics: &Optics,
-    opts: &RenderOptions,
-) -> Result<f32> {
-    let _ = (cpu, camera, width, height, optics, opts);
-    // MERGE: replace by `Ok(cpu.slice_scale(camera, width, height, optics, opts, exposure)?)`
-    // once the CPU side's `slice_scale` is in main (until then `auto` scales by 1).
-    Ok(match exposure {
-        Exposure::Fixed(e) => e,
-        Exposure::Auto => 1.0,
-    })
 }
 
 #[cfg(test)]

@@ -127,14 +127,15 @@ fn gpu_slices_approach_the_ray_caster_at_a_small_step() {
 }
 
 /// (b) GPU slices equal the CPU's (`CpuRenderer::render_slices`, the same planes,
-/// samples and blends, rounded after each blend) to: f32 max 1e-4 and RMSE 1e-5 of the
-/// image maximum; f16 max 4e-3 and RMSE 5e-4 (a blend's rounding to half is 2^-11
-/// relative; the GPU may round its source to half before blending, the CPU does not, and
-/// such differences of one half ulp accumulate over the slices a pixel sees); u8 max 3
-/// and RMSE 0.5 in units of 1/255 of the frame buffer (one step per blend where the
-/// hardware's 8-bit blend rounds differently, not accumulating far since each blend
-/// re-rounds). Transmittance: 1e-4, 4e-3, 3/255. Fails until the CPU side is merged
-/// (`render_slices` returns an error before).
+/// samples and blends, rounded after each blend as this device's blend unit rounds:
+/// `SliceRenderer::blend_rounding`) to: f32 max 1e-4 and RMSE 1e-5 of the image maximum;
+/// f16 max 1e-3 and RMSE 5e-5; u8 max 2 and RMSE 0.05 in units of 1/255 of the frame
+/// buffer; transmittance 1e-4, 1e-3, 2/255. Measured on lavapipe (64², data1, bench
+/// view; colormap / physical): f32 2.6e-6 / 0; f16 max 4.9e-4, RMSE 7.1e-6 / 4e-6;
+/// u8 max 1 step, RMSE 9e-3 steps; T 4e-6, 4.9e-4, 1/255. With IEEE nearest-even on the
+/// CPU instead, lavapipe's f16 image differs by 3e-2 of the maximum (RMSE 2.8e-3, as
+/// much as f16 differs from f32) and its u8 one by 30 steps: llvmpipe truncates its f16
+/// blends and blends u8 in 8 bits, which `BlendRounding::Llvmpipe` models.
 #[test]
 fn gpu_slices_match_the_cpu_slices() {
     let h = data1();
@@ -147,11 +148,12 @@ fn gpu_slices_match_the_cpu_slices() {
         let scale = 1.0 / max_radiance(&rays);
         for (precision, max_b, rmse_b, t_b) in [
             (SlicePrecision::F32, 1e-4, 1e-5, 1e-4),
-            (SlicePrecision::F16, 4e-3, 5e-4, 4e-3),
-            (SlicePrecision::U8, 3.0, 0.5, 3.0 / 255.0),
+            (SlicePrecision::F16, 1e-3, 5e-5, 1e-3),
+            (SlicePrecision::U8, 2.0, 0.05, 2.0 / 255.0),
         ] {
             let o = RenderOptions {
                 slice_precision: precision,
+                slice_rounding: s.blend_rounding(),
                 ..opts
             };
             let (cpu, _) = s

@@ -23,7 +23,7 @@ use std::time::Instant;
 use amray::Image;
 use amray::camera::Camera;
 use amray::optics::Optics;
-use amray::render::{CpuRenderer, RenderOptions, RenderStats};
+use amray::render::{BlendRounding, CpuRenderer, RenderOptions, RenderStats};
 
 use crate::context::{ErrorScopes, checked};
 use crate::{Error, GpuRenderer, Result};
@@ -121,6 +121,17 @@ impl SliceRenderer {
     /// The ray caster, mutably (to render with it between slice frames).
     pub fn gpu_mut(&mut self) -> &mut GpuRenderer {
         &mut self.gpu
+    }
+
+    /// How this device's blend unit rounds, as far as it is known (docs/design.md §7.1):
+    /// llvmpipe's measured rounding on Mesa's software rasteriser, IEEE nearest-even
+    /// elsewhere. The CPU slices reproduce this device's images with it.
+    pub fn blend_rounding(&self) -> BlendRounding {
+        if self.gpu.context().report.name.contains("llvmpipe") {
+            BlendRounding::Llvmpipe
+        } else {
+            BlendRounding::NearestEven
+        }
     }
 
     /// The CPU-side state.

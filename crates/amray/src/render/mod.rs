@@ -10,4 +10,4 @@ pub mod slices;
 
 pub use options::{Interpolation, Kernel, RenderOptions, RenderStats};
 pub use renderer::CpuRenderer;
-pub use slices::SlicePrecision;
+pub use slices::{BlendRounding, SlicePrecision};

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::SlicePrecision;
+use super::{BlendRounding, SlicePrecision};
 
 /// How samples are reconstructed from the data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -45,6 +45,9 @@ pub struct RenderOptions {
     /// reads it; left out of scene files when it is the default).
     #[serde(skip_serializing_if = "SlicePrecision::is_default")]
     pub slice_precision: SlicePrecision,
+    /// How the slice baseline's CPU blends round (a device model; not part of a scene).
+    #[serde(skip)]
+    pub slice_rounding: BlendRounding,
     /// The CPU loop (not part of a scene: it does not change the image).
     #[serde(skip)]
     pub kernel: Kernel,
@@ -58,6 +61,7 @@ impl Default for RenderOptions {
             termination: 0.99,
             skip_empty: true,
             slice_precision: SlicePrecision::F16,
+            slice_rounding: BlendRounding::NearestEven,
             kernel: Kernel::Rays,
         }
     }

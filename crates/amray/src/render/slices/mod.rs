@@ -12,7 +12,7 @@ mod blend;
 mod pixel;
 mod precision;
 
-pub use precision::SlicePrecision;
+pub use precision::{BlendRounding, SlicePrecision};
 
 use self::pixel::{Blending, slice_pixel};
 use crate::camera::Camera;
@@ -65,6 +65,7 @@ impl CpuRenderer {
         let volume = self.volume(optics)?;
         let blending = Blending {
             precision: opts.slice_precision,
+            rounding: opts.slice_rounding,
             scale,
         };
         let (image, stats) = render_tiles(&frame, progress, |x0, y0| {

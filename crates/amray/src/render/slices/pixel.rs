@@ -3,8 +3,8 @@
 //! they are drawn back to front, each block's planes in descending depth, every slice's
 //! sample reconstructed and shaded as the ray caster's and blended with rounding.
 
-use super::SlicePrecision;
 use super::blend::blend;
+use super::{BlendRounding, SlicePrecision};
 use crate::camera::Frame;
 use crate::integrator::RayState;
 use crate::render::RenderOptions;
@@ -18,6 +18,7 @@ use crate::render::cpu::shading::SampleShader;
 #[derive(Clone, Copy)]
 pub(super) struct Blending {
     pub(super) precision: SlicePrecision,
+    pub(super) rounding: BlendRounding,
     pub(super) scale: f32,
 }
 
@@ -151,6 +152,7 @@ impl BlockSampler for Slices<'_> {
                 &shade.segment(rec, &at, dt),
                 blending.scale,
                 blending.precision,
+                blending.rounding,
             );
             taken += 1;
         }

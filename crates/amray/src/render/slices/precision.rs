@@ -21,6 +21,23 @@ pub enum SlicePrecision {
     U8,
 }
 
+/// How the blend unit rounds (docs/design.md §7.1). The definition, and what a
+/// GPU following IEEE rounding does, is [`BlendRounding::NearestEven`]; Mesa's llvmpipe
+/// (lavapipe, the software Vulkan the tests run on) was measured to blend otherwise, and
+/// [`BlendRounding::Llvmpipe`] models it so that the CPU can reproduce that device's
+/// images to a tight bound. Not part of a scene: it names a device, not a look.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BlendRounding {
+    /// Source and destination at full precision; the result rounded to nearest, ties to
+    /// even.
+    #[default]
+    NearestEven,
+    /// llvmpipe's: an `f16` result rounded toward zero; for `u8` the source colour and
+    /// opacity are first converted to 8 bits (nearest), then blended and rounded to
+    /// nearest (fixed-point targets may blend at the target's precision, Vulkan §27.1).
+    Llvmpipe,
+}
+
 impl SlicePrecision {
     /// Every precision, finest first.
     pub const ALL: [SlicePrecision; 3] =
@@ -64,8 +81,11 @@ impl SlicePrecision {
     /// and back for all of them (a blend rounds six), rather than a call each way per
     /// value (a frame's f16 rounding took 30% of its time one value at a time).
     #[inline(always)]
-    pub fn round8(self, v: &mut [f32; 8]) {
+    pub fn round8(self, v: &mut [f32; 8], rounding: BlendRounding) {
         match self {
+            SlicePrecision::F16 if rounding == BlendRounding::Llvmpipe => {
+                *v = v.map(f16_toward_zero);
+            }
             SlicePrecision::F16 => {
                 let mut h = [half::f16::ZERO; 8];
                 h.convert_from_f32_slice(v);
@@ -73,6 +93,20 @@ impl SlicePrecision {
             }
             _ => *v = v.map(|x| self.round(x)),
         }
+    }
+}
+
+/// `v` as the IEEE half nearest it toward zero, back in f32 (a finite value beyond the
+/// largest half gives the largest half, as truncation does; NaN stays NaN).
+#[inline(always)]
+fn f16_toward_zero(v: f32) -> f32 {
+    let h = half::f16::from_f32(v);
+    if h.to_f32().abs() > v.abs() {
+        // Rounded away from zero (or to infinity): one step back toward zero; halves are
+        // sign and magnitude, so the magnitude's bits go down by one.
+        half::f16::from_bits(h.to_bits() - 1).to_f32()
+    } else {
+        h.to_f32()
     }
 }
 
@@ -139,9 +173,38 @@ mod tests {
                 }
                 v[7] = f32::from_bits(v[6].to_bits() | 0x1000); // near an f16 tie
                 let want = v.map(|x| p.round(x));
-                p.round8(&mut v);
+                p.round8(&mut v, BlendRounding::NearestEven);
                 assert_eq!(v.map(f32::to_bits), want.map(f32::to_bits), "{p:?}");
             }
+        }
+    }
+
+    #[test]
+    fn llvmpipe_f16_rounds_toward_zero() {
+        let ulp = 2f32.powi(-10);
+        let f = |v: f32| {
+            let mut x = [v; 8];
+            SlicePrecision::F16.round8(&mut x, BlendRounding::Llvmpipe);
+            x[0]
+        };
+        // Toward zero on both sides, where nearest would round up.
+        assert_eq!(f(1.0 + 0.9 * ulp), 1.0);
+        assert_eq!(f(-(1.0 + 0.9 * ulp)), -1.0);
+        assert_eq!(f(1.0 + ulp), 1.0 + ulp);
+        // Beyond the largest half: the largest half, not infinity.
+        assert_eq!(f(1e6), 65504.0);
+        // Subnormals too: 1.9 × the smallest goes to 1 ×.
+        assert_eq!(f(1.9 * 2f32.powi(-24)), 2f32.powi(-24));
+        assert!(f(f32::NAN).is_nan());
+        // Never larger in magnitude than the input, and within one half ulp of it.
+        let mut rng = crate::testing::SplitMix::new(9);
+        for _ in 0..2000 {
+            let v = ((rng.unit() - 0.5) * 100.0) as f32;
+            let (t, n) = (f(v), SlicePrecision::F16.round(v));
+            assert!(
+                t.abs() <= v.abs() && (t - n).abs() <= n.abs() * 2.0 * ulp,
+                "{v}: {t} {n}"
+            );
         }
     }
 
