@@ -157,7 +157,7 @@ fn presets_by_name() {
     match Preset::from_name("data9") {
         Err(Error::UnknownName { kind, choices, .. }) => {
             assert_eq!(kind, "preset");
-            assert_eq!(choices, ["data1", "data2", "data3"]);
+            assert_eq!(choices, ["data1", "data2", "data3", "data4"]);
         }
         other => panic!("{other:?}"),
     }

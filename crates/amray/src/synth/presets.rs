@@ -1,6 +1,7 @@
 //! The built-in datasets, named after the paper's: their root resolution, refinement
 //! ratios and the thresholds tuned so that their patch counts match the paper's
-//! (about 65, 670 and 4100 patches).
+//! (about 65, 670 and 4100 patches), and a large one beyond the paper's (`data4`, over
+//! 40,000 patches like the 48,339 grids of yt's AMR kD-tree benchmark).
 
 use super::berger_rigoutsos::ClusterParams;
 use super::flagging::Criteria;
@@ -16,6 +17,9 @@ pub enum Preset {
     Data2,
     /// 128³ root grid, about 4100 patches.
     Data3,
+    /// 256³ root grid, over 40,000 patches: the size of yt's AMR kD-tree benchmark
+    /// (48,339 grids), for the kD-tree build and the bench suite.
+    Data4,
 }
 
 /// The tunable knobs of one preset; the per-level plan follows from them.
@@ -45,14 +49,15 @@ struct Knobs {
 
 impl Preset {
     /// Every preset, smallest first.
-    pub const ALL: [Preset; 3] = [Preset::Data1, Preset::Data2, Preset::Data3];
+    pub const ALL: [Preset; 4] = [Preset::Data1, Preset::Data2, Preset::Data3, Preset::Data4];
 
-    /// The preset's name: `data1`, `data2` or `data3`.
+    /// The preset's name: `data1` to `data4`.
     pub fn name(self) -> &'static str {
         match self {
             Preset::Data1 => "data1",
             Preset::Data2 => "data2",
             Preset::Data3 => "data3",
+            Preset::Data4 => "data4",
         }
     }
 
@@ -105,6 +110,13 @@ impl Preset {
                 root: 128,
                 ratios: &[2, 2, 2, 2, 2, 4],
                 overdensity: 13.0,
+                ..common
+            },
+            Preset::Data4 => Knobs {
+                root: 256,
+                ratios: &[2, 2, 2, 2, 2, 4],
+                // 46,199 patches, generated in about 3.5 s of CPU; 8 gives 36,272.
+                overdensity: 7.0,
                 ..common
             },
         }
@@ -170,8 +182,19 @@ mod tests {
             assert_eq!(p.to_string().parse::<Preset>().unwrap(), p);
         }
         assert_eq!(Preset::from_name("DATA2").unwrap(), Preset::Data2);
-        let e = Preset::from_name("data4").unwrap_err();
-        assert!(e.to_string().contains("data1, data2, data3"), "{e}");
+        let e = Preset::from_name("data5").unwrap_err();
+        assert!(e.to_string().contains("data1, data2, data3, data4"), "{e}");
+    }
+
+    /// data4 is the size of yt's kD-tree benchmark (48,339 grids): over 40,000 patches.
+    /// Only the boxes are built (fields are lazy), a few seconds in release.
+    #[test]
+    fn data4_has_over_40000_patches() {
+        let (h, report) = Preset::Data4
+            .generate_with_report(&crate::synth::SynthOptions::default())
+            .unwrap();
+        assert!(h.num_patches() >= 40_000, "{report}");
+        assert_eq!(report.total_patches(), h.num_patches());
     }
 
     #[test]
