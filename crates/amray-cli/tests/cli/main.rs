@@ -3,6 +3,7 @@
 
 mod util;
 
+mod bench;
 mod convert;
 mod hostile;
 mod info;

@@ -10,6 +10,7 @@ use amray::render::{CpuRenderer, Kernel, RenderOptions, bench_view};
 
 use super::report::CpuDetail;
 use super::stats::Spread;
+use super::suite::Repeats;
 
 /// One frame's (seconds, samples).
 fn frame(
@@ -23,27 +24,29 @@ fn frame(
     Ok((stats.seconds, stats.samples))
 }
 
-/// The detail numbers with `frames` frames each (the colormap frames, `fps`, are the
-/// suite's); `tick` is called once per frame rendered.
+/// The detail numbers, each measurement repeated as `repeats` says (the colormap
+/// frames, `colormap_fps`, are the suite's); its tick is called once per step of
+/// [`frames_measured`].
 pub fn measure(
     cpu: &CpuRenderer,
     camera: &Camera,
     size: (u32, u32),
     colormap: &Optics,
     colormap_fps: &Spread,
-    frames: u32,
-    tick: &dyn Fn(),
+    repeats: &Repeats,
 ) -> Result<CpuDetail> {
+    let (frames, tick) = (repeats.repeat, repeats.tick);
     let opts = RenderOptions::default();
     let physical = cpu.optics(&bench_view::physical_tf())?;
     // The physical model's bricks (density and log10 T) are built by its first frame.
     frame(cpu, camera, size, &physical, &opts)?;
     tick();
     let mut p_fps = Vec::new();
-    for _ in 0..frames {
-        p_fps.push(1.0 / frame(cpu, camera, size, &physical, &opts)?.0);
-        tick();
-    }
+    repeats.run(|| {
+        let seconds = frame(cpu, camera, size, &physical, &opts)?.0;
+        p_fps.push(1.0 / seconds);
+        Ok(seconds)
+    })?;
     // The cost per sample is compared without early termination, so that both transfer
     // functions take exactly the same samples (the same blocks, runs and remainders).
     // Frames alternate between the two and the fastest of each counts: load on a shared
@@ -67,10 +70,11 @@ pub fn measure(
         ..opts
     };
     let mut s_fps = Vec::new();
-    for _ in 0..frames {
-        s_fps.push(1.0 / frame(cpu, camera, size, colormap, &scalar)?.0);
-        tick();
-    }
+    repeats.run(|| {
+        let seconds = frame(cpu, camera, size, colormap, &scalar)?.0;
+        s_fps.push(1.0 / seconds);
+        Ok(seconds)
+    })?;
     let physical_fps = Spread::of(&p_fps).ok_or_else(|| anyhow::anyhow!("no physical frames"))?;
     let scalar_fps = Spread::of(&s_fps).ok_or_else(|| anyhow::anyhow!("no scalar frames"))?;
     Ok(CpuDetail {

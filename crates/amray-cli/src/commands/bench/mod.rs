@@ -41,6 +41,10 @@ pub struct BenchArgs {
     #[arg(long, visible_alias = "frames", default_value_t = 5,
           value_parser = clap::value_parser!(u32).range(1..=1000))]
     repeat: u32,
+    /// Stop repeating a measurement once its timed frames took this many seconds (the
+    /// first frame always runs; each spread says how many ran).
+    #[arg(long, default_value_t = 20.0)]
+    budget: f64,
     /// Image width.
     #[arg(long, default_value_t = 760, value_parser = clap::value_parser!(u32).range(1..=16384))]
     width: u32,
@@ -123,6 +127,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if let Some(m) = &args.machine {
         check_machine(m)?;
     }
+    if !(args.budget.is_finite() && args.budget >= 0.0) {
+        bail!(
+            "--budget must be a number of seconds, 0 or more; got {}",
+            args.budget
+        );
+    }
     let presets = if args.preset.is_empty() {
         Preset::ALL.to_vec()
     } else {
@@ -139,6 +149,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         size: (args.width, args.height),
         gpu: args.gpu,
         machine: args.machine.clone(),
+        budget_s: args.budget,
     };
     let bar = progress::bar("bench", suite::steps(&settings));
     let report = suite::run(&settings, &bar)?;

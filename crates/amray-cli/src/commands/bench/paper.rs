@@ -62,8 +62,9 @@ pub fn markdown(report: &SuiteReport, dir: &Path, plot_name: &str) -> String {
         "Machine `{}`: {} ({} cores, {} threads, the renderer using {}); GPU adapter: {}. \
          Commit `{}`, {}. {}×{} pixels, the bench view (`amray::render::bench_view`, \
          colormap transfer function), step {} cells, slices in {}; every number is the \
-         median of {} timed frames after a warm-up, with the range (min–max) in brackets. \
-         All numbers: `results/{}.json`. Suite time {:.0} s.\n",
+         median of {} timed frames after a warm-up (fewer once a measurement had taken {} s: \
+         the JSON's `n`), with the range (min–max) in brackets. All numbers: \
+         `results/{}.json`. Suite time {:.0} s.\n",
         m.machine,
         m.cpu_model,
         m.cores,
@@ -77,6 +78,7 @@ pub fn markdown(report: &SuiteReport, dir: &Path, plot_name: &str) -> String {
         report.step,
         report.slice_precision,
         report.repeat,
+        report.budget_s,
         m.machine,
         report.total_s
     );

@@ -116,7 +116,13 @@ pub fn write(report: &SuiteReport, path: &Path) -> Result<()> {
             .x_desc("patches (subgrids)")
             .y_desc("frames per second")
             .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| if *v >= 1.0 { format!("{v:.0}") } else { sig3(*v) })
+            .y_label_formatter(&|v| {
+                if *v >= 1.0 {
+                    format!("{v:.0}")
+                } else {
+                    sig3(*v)
+                }
+            })
             .label_style(("sans-serif", font))
             .axis_desc_style(("sans-serif", font))
             .draw()?;

@@ -23,6 +23,8 @@ pub struct SuiteReport {
     pub height: u32,
     /// Timed frames per measurement, after one warm-up frame.
     pub repeat: u32,
+    /// Seconds of timed frames after which a measurement stopped repeating.
+    pub budget_s: f64,
     /// Ray-casting step (and slice spacing), in cells of each level.
     pub step: f64,
     /// The slice backends' frame-buffer precision.

@@ -1,6 +1,7 @@
 //! The bench suite: per preset, the hierarchy, the kD build (median of several), the
 //! bricks the renderers share, then every backend asked for on the bench view
-//! (`amray::render::bench_view`), one warm-up frame and `repeat` timed ones each. A
+//! (`amray::render::bench_view`), one warm-up frame and `repeat` timed ones each (fewer
+//! once a measurement's time budget is spent: the spread's `n` says how many). A
 //! backend that cannot run (no adapter, not built yet) gets a row with a note instead of
 //! failing the suite.
 
@@ -32,6 +33,35 @@ pub struct Settings {
     pub size: (u32, u32),
     pub gpu: GpuArgs,
     pub machine: Option<String>,
+    /// Seconds of timed frames after which a measurement stops repeating.
+    pub budget_s: f64,
+}
+
+/// Repeats `repeat` times, fewer once `budget_s` seconds of timed frames are spent (a
+/// software GPU adapter takes minutes per data4 frame); the first always runs. The
+/// steps left out are ticked off, so the progress bar stays exact.
+pub struct Repeats<'a> {
+    pub repeat: u32,
+    pub budget_s: f64,
+    pub tick: &'a dyn Fn(),
+}
+
+impl Repeats<'_> {
+    /// Call `frame` (giving its seconds) until done, ticking once per call.
+    pub fn run(&self, mut frame: impl FnMut() -> Result<f64>) -> Result<()> {
+        let mut spent = 0.0;
+        for i in 0..self.repeat {
+            if i > 0 && spent >= self.budget_s {
+                for _ in i..self.repeat {
+                    (self.tick)();
+                }
+                break;
+            }
+            spent += frame()?;
+            (self.tick)();
+        }
+        Ok(())
+    }
 }
 
 /// kD-tree builds per preset: one build of data1 is tens of microseconds, below this
@@ -113,6 +143,7 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
             opts: &opts,
             size: s.size,
             repeat: s.repeat,
+            budget_s: s.budget_s,
         };
         for &backend in &s.backends {
             bar.set_message(format!("{preset} {}", backend.name()));
@@ -128,8 +159,11 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
                             s.size,
                             &optics,
                             fps,
-                            detail_frames(s.repeat),
-                            &tick,
+                            &Repeats {
+                                repeat: detail_frames(s.repeat),
+                                budget_s: s.budget_s,
+                                tick: &tick,
+                            },
                         )?);
                     }
                     row
@@ -183,6 +217,7 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
         width: s.size.0,
         height: s.size.1,
         repeat: s.repeat,
+        budget_s: s.budget_s,
         step: opts.step,
         slice_precision: opts.slice_precision.name().into(),
         gpu_bricks: s.gpu.gpu_bricks.format().name().into(),
@@ -201,6 +236,7 @@ fn backend_steps(s: &Settings, backend: SuiteBackend) -> u64 {
         size: s.size,
         gpu: s.gpu,
         machine: None,
+        budget_s: s.budget_s,
     };
     steps(&one) - 1
 }
@@ -258,6 +294,7 @@ struct View<'a> {
     opts: &'a RenderOptions,
     size: (u32, u32),
     repeat: u32,
+    budget_s: f64,
 }
 
 impl View<'_> {
@@ -273,11 +310,20 @@ impl View<'_> {
         }
         tick();
         let mut stats = Vec::new();
-        for _ in 0..self.repeat {
-            stats.push(frame(self)?.1);
-            tick();
-        }
+        self.repeats(tick).run(|| {
+            let st = frame(self)?.1;
+            stats.push(st);
+            Ok(st.seconds)
+        })?;
         Ok(row_of(backend, &stats))
+    }
+
+    fn repeats<'a>(&self, tick: &'a dyn Fn()) -> Repeats<'a> {
+        Repeats {
+            repeat: self.repeat,
+            budget_s: self.budget_s,
+            tick,
+        }
     }
 }
 
@@ -311,13 +357,13 @@ fn gpu_rows(g: &mut GpuRenderer, v: &View, tick: &dyn Fn()) -> Result<(Row, GpuD
     tick();
     let (mut stats, mut kernel) = (Vec::new(), Vec::new());
     let mut first = None;
-    for _ in 0..v.repeat {
+    v.repeats(tick).run(|| {
         let (img, st) = g.render(v.camera, v.size.0, v.size.1, v.optics, v.opts)?;
         first.get_or_insert(img);
         stats.push(st);
         kernel.extend(g.kernel_seconds().map(|k| k * 1e3));
-        tick();
-    }
+        Ok(st.seconds)
+    })?;
     let (cpu_img, _) = cpu_frame(g.cpu(), v)?;
     tick();
     let up = g.uploads();
