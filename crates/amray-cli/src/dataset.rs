@@ -20,7 +20,7 @@ pub struct DatasetArgs {
     /// A dataset on disk: an AMReX plotfile directory, or an Enzo parameter file (or
     /// its DDxxxx directory).
     pub path: Option<PathBuf>,
-    /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³).
+    /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³), data4 (256³).
     #[arg(long, value_name = "PRESET")]
     pub synth: Option<String>,
 }

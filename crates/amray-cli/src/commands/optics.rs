@@ -43,7 +43,7 @@ pub struct OpticsArgs {
     /// The filters of the R,G,B channels, from U,B,V,R,I.
     #[arg(long, default_value = "R,V,B", value_parser = parse_filter_list)]
     filters: [Filter; 3],
-    /// Synthetic preset of the reddening strip: data1, data2 or data3.
+    /// Synthetic preset of the reddening strip: data1, data2, data3 or data4.
     #[arg(long, value_name = "PRESET", default_value = "data1")]
     synth: String,
     /// Random seed of the synthetic dataset.

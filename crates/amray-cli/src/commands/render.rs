@@ -27,7 +27,7 @@ pub struct RenderArgs {
     /// series: one image each, in time order, with the transfer function's range fixed.
     #[arg(value_name = "PATH")]
     pub paths: Vec<PathBuf>,
-    /// A built-in synthetic dataset: data1, data2 or data3.
+    /// A built-in synthetic dataset: data1, data2, data3 or data4.
     #[arg(long, value_name = "PRESET", conflicts_with = "paths")]
     pub synth: Option<String>,
     /// Seed of the synthetic dataset.

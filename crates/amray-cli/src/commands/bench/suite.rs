@@ -11,12 +11,13 @@ use anyhow::{Result, bail};
 use indicatif::ProgressBar;
 
 use amray::camera::Camera;
+use amray::image::Exposure;
 use amray::optics::Optics;
 use amray::partition::Partition;
 use amray::render::{CpuRenderer, RenderOptions, RenderStats, bench_view};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
-use amray_gpu::{GpuRenderer, Renderer};
+use amray_gpu::{GpuRenderer, Renderer, SliceRenderer};
 
 use super::SuiteBackend;
 use super::cpu_detail;
@@ -119,7 +120,7 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
         let cpu = CpuRenderer::new(&h, "density")?;
         let bricks_s = cpu.brick_seconds;
         let mut renderer = open_renderer(s, cpu, &mut gpu_state)?;
-        if let (Renderer::Gpu(g), None) = (&renderer, &adapter) {
+        if let (Some(g), None) = (gpu_of(&mut renderer), &adapter) {
             adapter = Some(adapter_of(g));
         }
         bar.inc(1);
@@ -168,19 +169,13 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
                     }
                     row
                 }
-                SuiteBackend::Gpu => match &mut renderer {
-                    Renderer::Gpu(g) => {
+                SuiteBackend::Gpu => match gpu_of(&mut renderer) {
+                    Some(g) => {
                         let (row, detail) = gpu_rows(g, &view, &tick)?;
                         report.gpu_detail = Some(detail);
                         row
                     }
-                    Renderer::Cpu(_) => {
-                        let why = match &gpu_state {
-                            GpuState::Failed(why) => why.clone(),
-                            _ => "no GPU renderer".into(),
-                        };
-                        Row::skipped(backend.name(), format!("skipped: {why}"))
-                    }
+                    None => no_gpu(backend, &gpu_state),
                 },
                 SuiteBackend::SlicesCpu => {
                     let cpu = renderer.cpu();
@@ -195,12 +190,19 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
                         )?)
                     })?
                 }
-                // The GPU slice backend goes here once amray_gpu has it (issue 15 §1):
-                // a `view.row` over its `render`, as the ray caster's above.
-                SuiteBackend::SlicesGpu => Row::skipped(
-                    backend.name(),
-                    "not built yet: amray_gpu has no slice renderer in this build".into(),
-                ),
+                SuiteBackend::SlicesGpu => match &mut renderer {
+                    Renderer::SlicesGpu(slices, _) => view.row(backend, &tick, |v| {
+                        Ok(slices.render(
+                            v.camera,
+                            v.size.0,
+                            v.size.1,
+                            v.optics,
+                            v.opts,
+                            SLICE_SCALE,
+                        )?)
+                    })?,
+                    _ => no_gpu(backend, &gpu_state),
+                },
             };
             // A skipped or failed backend renders nothing: its steps are done.
             if row.fps.is_none() {
@@ -257,6 +259,8 @@ fn kd_build_ms(h: &Hierarchy) -> Spread {
 /// adapter works (its CPU side serves the CPU backends), else the CPU one.
 fn open_renderer(s: &Settings, cpu: CpuRenderer, state: &mut GpuState) -> Result<Renderer> {
     let wants_gpu = s.backends.contains(&SuiteBackend::Gpu);
+    let wants_slices = s.backends.contains(&SuiteBackend::SlicesGpu);
+    let wants_gpu = wants_gpu || wants_slices;
     if !wants_gpu || matches!(state, GpuState::Failed(_)) {
         return Ok(Renderer::Cpu(Box::new(cpu)));
     }
@@ -272,7 +276,31 @@ fn open_renderer(s: &Settings, cpu: CpuRenderer, state: &mut GpuState) -> Result
     } else {
         *state = GpuState::Opened;
     }
-    Ok(renderer)
+    // The slice renderer wraps the ray caster and shares its device and bricks.
+    Ok(match renderer {
+        Renderer::Gpu(g) if wants_slices => {
+            Renderer::SlicesGpu(Box::new(SliceRenderer::new(*g)?), Exposure::Fixed(1.0))
+        }
+        r => r,
+    })
+}
+
+/// The GPU ray caster of `r`, if it has one (the slice renderer keeps one).
+fn gpu_of(r: &mut Renderer) -> Option<&mut GpuRenderer> {
+    match r {
+        Renderer::Gpu(g) => Some(g),
+        Renderer::SlicesGpu(s, _) => Some(s.gpu_mut()),
+        _ => None,
+    }
+}
+
+/// The row of a GPU backend when no GPU could be used.
+fn no_gpu(backend: SuiteBackend, state: &GpuState) -> Row {
+    let why = match state {
+        GpuState::Failed(why) => why.clone(),
+        _ => "no GPU renderer".into(),
+    };
+    Row::skipped(backend.name(), format!("skipped: {why}"))
 }
 
 fn adapter_of(g: &GpuRenderer) -> Adapter {
