@@ -32,6 +32,8 @@ enum Command {
     Optics(commands::optics::OpticsArgs),
     /// Measure rendering speed on the synthetic presets.
     Bench(commands::bench::BenchArgs),
+    /// Explore a dataset in an interactive window (F1 lists the shortcuts).
+    View(Box<commands::view::ViewArgs>),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Movie(args) => commands::movie::run(&args),
         Command::Optics(args) => commands::optics::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
+        Command::View(args) => commands::view::run(*args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

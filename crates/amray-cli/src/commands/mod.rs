@@ -8,3 +8,4 @@ pub mod info;
 pub mod movie;
 pub mod optics;
 pub mod render;
+pub mod view;

@@ -1,0 +1,261 @@
+//! End to end under Xvfb (issue 16's Tests): `amray view --synth data1` in a virtual X
+//! server, a screenshot with the viewer's own key (S), a mouse drag with xdotool,
+//! another screenshot, which must be lit and differ from the first, then the scene saved
+//! (Ctrl+S), which `amray render --scene` must turn into the second screenshot again.
+//!
+//! Every wait is bounded and the processes started here are ended by their ids (when
+//! the test ends, fails or panics). Skipped with a note when Xvfb, xdotool or the
+//! `amray` binary (built by `cargo build --release -p amray-cli`, or named by
+//! `AMRAY_BIN`) are missing, unless `AMRAY_REQUIRE_GPU=1`.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+/// A child process ended by its id when dropped.
+struct Started(Child);
+
+impl Drop for Started {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn required() -> bool {
+    std::env::var("AMRAY_REQUIRE_GPU").as_deref() == Ok("1")
+}
+
+fn skip(why: &str) {
+    assert!(!required(), "AMRAY_REQUIRE_GPU=1 but {why}");
+    eprintln!("note: skipping the viewer's end-to-end test: {why}");
+}
+
+fn on_path(tool: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .stdout(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// The `amray` binary: `AMRAY_BIN`, else beside this test's target directory.
+fn amray_bin() -> Option<PathBuf> {
+    if let Ok(p) = std::env::var("AMRAY_BIN") {
+        return Some(PathBuf::from(p));
+    }
+    // target/<profile>/deps/view_e2e-... -> target/<profile>/amray
+    let exe = std::env::current_exe().ok()?;
+    let bin = exe.parent()?.parent()?.join("amray");
+    bin.is_file().then_some(bin)
+}
+
+/// Run `cmd` to completion within `limit`, killed by its id otherwise.
+fn run_bounded(cmd: &mut Command, limit: Duration) -> std::process::Output {
+    let child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let id = child.id();
+    let (tx, rx) = channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(child.wait_with_output());
+    });
+    match rx.recv_timeout(limit) {
+        Ok(out) => out.expect("wait"),
+        Err(_) => {
+            let _ = Command::new("kill").arg(id.to_string()).status();
+            panic!("{cmd:?} ran past {limit:?}; killed");
+        }
+    }
+}
+
+fn xdotool(display: &str, args: &[&str]) -> String {
+    let out = run_bounded(
+        Command::new("xdotool").args(args).env("DISPLAY", display),
+        Duration::from_secs(10),
+    );
+    // A step needs time to arrive (VIEWER-NOTES: >= 0.3 s between steps).
+    std::thread::sleep(Duration::from_millis(350));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The next stdout line of the viewer starting with `prefix`, within `limit`.
+fn wait_line(lines: &Receiver<String>, prefix: &str, limit: Duration) -> String {
+    let end = Instant::now() + limit;
+    loop {
+        let left = end.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(l) if l.starts_with(prefix) => return l[prefix.len()..].trim().to_string(),
+            Ok(_) => {}
+            Err(_) => panic!("no line starting {prefix:?} from the viewer within {limit:?}"),
+        }
+    }
+}
+
+fn read_png(path: &Path) -> image::RgbImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8()
+}
+
+/// A free display number: no socket and no lock file.
+fn free_display() -> u32 {
+    (90..200)
+        .find(|n| {
+            !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+        })
+        .expect("a free X display number")
+}
+
+#[test]
+fn drag_screenshot_and_saved_scene_under_xvfb() {
+    for tool in ["Xvfb", "xdotool"] {
+        if !on_path(tool) {
+            return skip(&format!("{tool} is not installed"));
+        }
+    }
+    let Some(amray) = amray_bin() else {
+        return skip("the amray binary is not built (cargo build --release -p amray-cli)");
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let runtime = dir.path().join("xdg");
+    std::fs::create_dir(&runtime).unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let n = free_display();
+    let display = format!(":{n}");
+    let _xvfb = Started(
+        Command::new("Xvfb")
+            .args([
+                display.as_str(),
+                "-screen",
+                "0",
+                "1280x800x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start Xvfb"),
+    );
+    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+    let end = Instant::now() + Duration::from_secs(15);
+    while !socket.exists() {
+        assert!(Instant::now() < end, "Xvfb made no socket within 15 s");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+
+    let out = dir.path().join("out");
+    let mut viewer = Command::new(&amray);
+    viewer
+        .args([
+            "view",
+            "--synth",
+            "data1",
+            "--window",
+            "800x600",
+            "--out-dir",
+        ])
+        .arg(&out)
+        .env("DISPLAY", &display)
+        .env("XDG_RUNTIME_DIR", &runtime)
+        .env("WGPU_BACKEND", "vulkan")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit());
+    let lvp = Path::new("/usr/share/vulkan/icd.d/lvp_icd.x86_64.json");
+    if lvp.exists() && std::env::var_os("VK_ICD_FILENAMES").is_none() {
+        viewer.env("VK_ICD_FILENAMES", lvp);
+    }
+    let mut child = Started(viewer.spawn().expect("start amray view"));
+    let stdout = child.0.stdout.take().unwrap();
+    let (tx, lines) = channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            eprintln!("viewer: {line}");
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    // The backend line comes first: `backend gpu: ...` or `backend cpu: ...`.
+    let backend = wait_line(&lines, "backend ", Duration::from_secs(120));
+    let backend = backend.split(':').next().unwrap().to_string();
+
+    let end = Instant::now() + Duration::from_secs(30);
+    let window = loop {
+        let found = xdotool(&display, &["search", "--name", "amray view"]);
+        if let Some(id) = found.lines().next() {
+            break id.trim().to_string();
+        }
+        assert!(Instant::now() < end, "no viewer window within 30 s");
+    };
+    xdotool(&display, &["windowfocus", "--sync", &window]);
+    // The first full frame of data1 (a fraction of a second even on the CPU).
+    std::thread::sleep(Duration::from_secs(2));
+    xdotool(&display, &["key", "--clearmodifiers", "s"]);
+    let before = PathBuf::from(wait_line(&lines, "screenshot: ", Duration::from_secs(60)));
+
+    // Drag across the picture (right of the side panel).
+    xdotool(&display, &["mousemove", "--window", &window, "500", "300"]);
+    xdotool(&display, &["mousedown", "1"]);
+    for x in [540, 580, 620, 660] {
+        xdotool(
+            &display,
+            &["mousemove", "--window", &window, &x.to_string(), "320"],
+        );
+    }
+    xdotool(&display, &["mouseup", "1"]);
+    std::thread::sleep(Duration::from_secs(1));
+    xdotool(&display, &["key", "--clearmodifiers", "s"]);
+    let after = PathBuf::from(wait_line(&lines, "screenshot: ", Duration::from_secs(60)));
+    xdotool(&display, &["key", "--clearmodifiers", "ctrl+s"]);
+    let scene = PathBuf::from(wait_line(&lines, "scene: ", Duration::from_secs(60)));
+    drop(child);
+
+    let (a, b) = (read_png(&before), read_png(&after));
+    let lit = |img: &image::RgbImage| img.pixels().filter(|p| p.0 != [0, 0, 0]).count();
+    assert!(lit(&a) > 100 && lit(&b) > 100, "a screenshot is blank");
+    assert_eq!(a.dimensions(), b.dimensions());
+    let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(differ > 100, "the drag changed only {differ} pixels");
+
+    let rendered = dir.path().join("rendered.png");
+    let out = run_bounded(
+        Command::new(&amray)
+            .args(["render", "--backend", &backend, "--scene"])
+            .arg(&scene)
+            .arg("-o")
+            .arg(&rendered)
+            .env("WGPU_BACKEND", "vulkan"),
+        Duration::from_secs(300),
+    );
+    assert!(
+        out.status.success(),
+        "amray render --scene failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r = read_png(&rendered);
+    assert_eq!(
+        r.dimensions(),
+        b.dimensions(),
+        "the saved scene's image size"
+    );
+    let worst = r
+        .pixels()
+        .zip(b.pixels())
+        .flat_map(|(p, q)| (0..3).map(move |c| p.0[c].abs_diff(q.0[c])))
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 1,
+        "render --scene differs from the screenshot by {worst}/255"
+    );
+}
