@@ -14,11 +14,20 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
-/// A child process ended by its id when dropped.
+/// A child process ended by its id when dropped: asked first (SIGTERM, so that Xvfb
+/// removes its socket and lock), killed after a bounded wait.
 struct Started(Child);
 
 impl Drop for Started {
     fn drop(&mut self) {
+        let _ = Command::new("kill").arg(self.0.id().to_string()).status();
+        let end = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < end {
+            if let Ok(Some(_)) = self.0.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
     }
@@ -191,15 +200,21 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
 
     let end = Instant::now() + Duration::from_secs(30);
     let window = loop {
-        let found = xdotool(&display, &["search", "--name", "amray view"]);
+        // Only once mapped: focusing an unmapped window is an X error.
+        let found = xdotool(
+            &display,
+            &["search", "--onlyvisible", "--name", "amray view"],
+        );
         if let Some(id) = found.lines().next() {
             break id.trim().to_string();
         }
         assert!(Instant::now() < end, "no viewer window within 30 s");
     };
     xdotool(&display, &["windowfocus", "--sync", &window]);
-    // The first full frame of data1 (a fraction of a second even on the CPU).
-    std::thread::sleep(Duration::from_secs(2));
+    // The default scene of data1 is dark at exposure 1: auto exposure (E) lights it.
+    xdotool(&display, &["key", "--clearmodifiers", "e"]);
+    // The first full frames (seconds on lavapipe on a busy 2-core machine).
+    std::thread::sleep(Duration::from_secs(5));
     xdotool(&display, &["key", "--clearmodifiers", "s"]);
     let before = PathBuf::from(wait_line(&lines, "screenshot: ", Duration::from_secs(60)));
 
@@ -213,7 +228,8 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
         );
     }
     xdotool(&display, &["mouseup", "1"]);
-    std::thread::sleep(Duration::from_secs(1));
+    // The full frame after the motion stops.
+    std::thread::sleep(Duration::from_secs(5));
     xdotool(&display, &["key", "--clearmodifiers", "s"]);
     let after = PathBuf::from(wait_line(&lines, "screenshot: ", Duration::from_secs(60)));
     xdotool(&display, &["key", "--clearmodifiers", "ctrl+s"]);
@@ -221,7 +237,7 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
     drop(child);
 
     let (a, b) = (read_png(&before), read_png(&after));
-    let lit = |img: &image::RgbImage| img.pixels().filter(|p| p.0 != [0, 0, 0]).count();
+    let lit = |img: &image::RgbImage| img.pixels().filter(|p| p.0.iter().any(|&c| c > 32)).count();
     assert!(lit(&a) > 100 && lit(&b) > 100, "a screenshot is blank");
     assert_eq!(a.dimensions(), b.dimensions());
     let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
