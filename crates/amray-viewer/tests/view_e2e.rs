@@ -11,7 +11,7 @@
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::{Receiver, channel};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::time::{Duration, Instant};
 
 /// A child process ended by its id when dropped: asked first (SIGTERM, so that Xvfb
@@ -92,17 +92,27 @@ fn xdotool(display: &str, args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// The next stdout line of the viewer starting with `prefix`, within `limit`.
-fn wait_line(lines: &Receiver<String>, prefix: &str, limit: Duration) -> String {
+/// The rest of the next stdout line of the viewer starting with `prefix`, within
+/// `limit`; `None` when the viewer exited first.
+fn next_line(lines: &Receiver<String>, prefix: &str, limit: Duration) -> Option<String> {
     let end = Instant::now() + limit;
     loop {
         let left = end.saturating_duration_since(Instant::now());
         match lines.recv_timeout(left) {
-            Ok(l) if l.starts_with(prefix) => return l[prefix.len()..].trim().to_string(),
+            Ok(l) if l.starts_with(prefix) => return Some(l[prefix.len()..].trim().to_string()),
             Ok(_) => {}
-            Err(_) => panic!("no line starting {prefix:?} from the viewer within {limit:?}"),
+            Err(RecvTimeoutError::Disconnected) => return None,
+            Err(RecvTimeoutError::Timeout) => {
+                panic!("no line starting {prefix:?} from the viewer within {limit:?}")
+            }
         }
     }
+}
+
+/// [`next_line`], the viewer still running.
+fn wait_line(lines: &Receiver<String>, prefix: &str, limit: Duration) -> String {
+    next_line(lines, prefix, limit)
+        .unwrap_or_else(|| panic!("the viewer exited before a line starting {prefix:?}"))
 }
 
 fn read_png(path: &Path) -> image::RgbImage {
@@ -195,7 +205,10 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
         }
     });
     // The backend line comes first: `backend gpu: ...` or `backend cpu: ...`.
-    let backend = wait_line(&lines, "backend ", Duration::from_secs(120));
+    // A viewer that exits first found no window device (no Vulkan, no display).
+    let Some(backend) = next_line(&lines, "backend ", Duration::from_secs(120)) else {
+        return skip("amray view exited before it opened a window (see its stderr)");
+    };
     let backend = backend.split(':').next().unwrap().to_string();
 
     let end = Instant::now() + Duration::from_secs(30);
