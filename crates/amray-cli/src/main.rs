@@ -32,6 +32,8 @@ enum Command {
     Optics(commands::optics::OpticsArgs),
     /// Measure rendering speed on the synthetic presets.
     Bench(commands::bench::BenchArgs),
+    /// Measure image quality against the converged reference (PSNR tables, Figure 6).
+    Quality(commands::quality::QualityArgs),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Movie(args) => commands::movie::run(&args),
         Command::Optics(args) => commands::optics::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
+        Command::Quality(args) => commands::quality::run(&args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

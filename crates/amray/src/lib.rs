@@ -94,6 +94,7 @@ pub mod hierarchy;
 pub mod image;
 pub mod io;
 pub mod optics;
+pub mod quality;
 pub mod render;
 pub mod scene;
 pub mod series;

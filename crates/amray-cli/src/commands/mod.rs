@@ -7,4 +7,5 @@ pub mod gpu;
 pub mod info;
 pub mod movie;
 pub mod optics;
+pub mod quality;
 pub mod render;

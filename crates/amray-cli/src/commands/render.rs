@@ -130,6 +130,11 @@ pub struct RenderArgs {
     /// Renderer: cpu, gpu, or auto (the GPU when an adapter exists, else the CPU).
     #[arg(long, default_value = "cpu", value_parser = backend_parser())]
     pub backend: Backend,
+    /// Render the converged reference instead: the CPU ray caster's definition at step
+    /// 0.05 in f64, early termination at 1 - 1e-6 (`--step` and `--termination` are
+    /// replaced; slow).
+    #[arg(long, conflicts_with_all = ["step", "termination"])]
+    pub reference: bool,
     #[command(flatten)]
     pub gpu: GpuArgs,
 }
@@ -199,7 +204,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     ImageFormat::from_path(&args.output)?;
     let outputs = amray::series::expand_outputs(&args.paths)?;
     if outputs.len() > 1 || args.label_time {
+        if args.reference {
+            bail!("--reference renders one image: name one dataset and leave out --label-time");
+        }
         return super::movie::render_series(args, &outputs);
+    }
+    if args.reference && args.backend != Backend::Cpu {
+        bail!("--reference renders on the CPU: leave out --backend or set it to cpu");
     }
     let base = load_scene(args.scene.as_deref())?;
     let data = data_source(args, outputs.first(), base.as_ref(), args.scene.as_deref())?;
@@ -222,15 +233,38 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(up) = frame.up_replaced {
         println!("note: the up vector is parallel to the view direction; using {up:?} instead");
     }
-    let bar = progress::bar("rendering", 0);
-    let (image, stats) = renderer.render_with_progress(
-        &scene.camera,
-        scene.image.width,
-        scene.image.height,
-        &optics,
-        &scene.render,
-        &progress::tiles(&bar),
-    )?;
+    let bar = progress::bar(
+        if args.reference {
+            "reference"
+        } else {
+            "rendering"
+        },
+        0,
+    );
+    let (image, stats) = if args.reference {
+        let opts = amray::render::reference::reference_options(&scene.render);
+        println!(
+            "rendering the converged reference: step {} in f64, termination at {}",
+            opts.step, opts.termination
+        );
+        renderer.cpu().render_reference_with_progress(
+            &scene.camera,
+            scene.image.width,
+            scene.image.height,
+            &optics,
+            &scene.render,
+            &progress::tiles(&bar),
+        )?
+    } else {
+        renderer.render_with_progress(
+            &scene.camera,
+            scene.image.width,
+            scene.image.height,
+            &optics,
+            &scene.render,
+            &progress::tiles(&bar),
+        )?
+    };
     bar.finish_and_clear();
     if auto_exposure(args, &scene) {
         scene.tone_map.exposure = Exposure::Auto.resolve(&image);

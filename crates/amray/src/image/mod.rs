@@ -10,6 +10,7 @@ mod exposure;
 mod exr;
 mod format;
 mod npy;
+pub mod overlay;
 mod png;
 mod tone_map;
 

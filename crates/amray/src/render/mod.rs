@@ -5,6 +5,7 @@ pub mod bench_view;
 mod classes;
 pub mod cpu;
 mod options;
+pub mod reference;
 mod renderer;
 pub mod slices;
 

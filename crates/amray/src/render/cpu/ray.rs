@@ -24,7 +24,7 @@ pub fn cast(
 
 /// Where a camera ray starts: at the eye for perspective, and moved back along `d` for
 /// orthographic rays, so that they see the whole domain along the view.
-pub(super) fn ray_origin(volume: &Volume, frame: &Frame, o: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+pub(crate) fn ray_origin(volume: &Volume, frame: &Frame, o: [f64; 3], d: [f64; 3]) -> [f64; 3] {
     if frame.is_perspective() {
         return o;
     }
