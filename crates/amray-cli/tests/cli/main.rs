@@ -8,4 +8,5 @@ mod hostile;
 mod info;
 mod movie;
 mod optics;
+mod quality;
 mod render;

@@ -210,7 +210,8 @@ fn clip_to_rect(a: [f64; 2], b: [f64; 2], size: [f64; 2]) -> Option<([f64; 2], [
             }
         }
     }
-    if !(t0 <= t1) {
+    // NaN (a point at infinity) draws nothing.
+    if t0.partial_cmp(&t1).is_none_or(|o| o.is_gt()) {
         return None;
     }
     let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1]];

@@ -19,8 +19,12 @@ use crate::commands::optics::{register_font, write_rgb_png};
 
 /// Pixels between panels.
 const GAP: u32 = 4;
-/// Height of the label band above each row of panels.
-const LABEL: u32 = 22;
+/// Height of the label band above each row of panels `w` pixels wide, and its font
+/// size: readable at 760 pixels, not wider than a small panel's share.
+fn label_band(w: u32) -> (u32, u32) {
+    let font = (w / 28).clamp(10, 26);
+    (font + 8, font)
+}
 
 /// What the figure shows, for the Markdown.
 pub struct Figure {
@@ -123,23 +127,24 @@ pub fn write(
             }),
         });
     }
-    let size = (4 * w + 3 * GAP, 2 * (h + LABEL) + GAP);
+    let (label, font_size) = label_band(w);
+    let size = (4 * w + 3 * GAP, 2 * (h + label) + GAP);
     let mut rgb = vec![255u8; 3 * size.0 as usize * size.1 as usize];
     for (r, row) in [&top, &bottom].into_iter().enumerate() {
         for (k, panel) in row.iter().enumerate() {
             let x0 = k as u32 * (w + GAP);
-            let y0 = r as u32 * (h + LABEL + GAP) + LABEL;
+            let y0 = r as u32 * (h + label + GAP) + label;
             blit(&mut rgb, size.0, (x0, y0), (w, h), panel.rgb.as_deref());
         }
     }
     register_font()?;
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        let font = ("sans-serif", 15).into_font();
+        let font = ("sans-serif", font_size).into_font();
         for (r, row) in [&top, &bottom].into_iter().enumerate() {
             for (k, panel) in row.iter().enumerate() {
                 let x = (k as u32 * (w + GAP)) as i32 + 4;
-                let y = (r as u32 * (h + LABEL + GAP)) as i32 + 3;
+                let y = (r as u32 * (h + label + GAP)) as i32 + 3;
                 root.draw(&Text::new(panel.label.clone(), (x, y), font.clone()))?;
             }
         }
