@@ -11,7 +11,7 @@ use crate::camera::Camera;
 use crate::image::{Exposure, ToneMap};
 use crate::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use crate::render::reference::{REFERENCE_STEP, REFERENCE_TERMINATION};
-use crate::render::{CpuRenderer, RenderOptions, SlicePrecision, bench_view};
+use crate::render::{CpuRenderer, RenderOptions, RenderStats, SlicePrecision, bench_view};
 use crate::{Image, Result};
 
 /// What [`measure`] renders.
@@ -203,50 +203,52 @@ pub fn measure(
         let mut rows = Vec::new();
         let mut renders = Vec::new();
         let keep = spec.keep_images_of.as_deref() == Some(name);
-        let mut add = |method, step, precision: Option<SlicePrecision>, result: Result<_>| {
-            let row = match result {
+        // A failed render is a row with a note (the slices may not exist yet); the
+        // ray caster's errors stop the measurement (see the loop below).
+        let mut add = |method: &'static str,
+                       step: f64,
+                       precision: Option<SlicePrecision>,
+                       result: Result<(Image, RenderStats)>|
+         -> Result<()> {
+            let precision = precision.map(SlicePrecision::name);
+            let (row, image) = match result {
                 Ok((image, stats)) => {
-                    let image: Image = image;
-                    let stats: crate::RenderStats = stats;
-                    let whole = scorer.compare(&image, None)?;
-                    let boundary = scorer.compare(&image, Some(&mask))?;
-                    if keep {
-                        renders.push(Some(image));
-                    }
-                    Row {
+                    let row = Row {
                         method,
                         step,
-                        precision: precision.map(SlicePrecision::name),
+                        precision,
                         seconds: stats.seconds,
-                        whole: Some(whole),
-                        boundary: Some(boundary),
+                        whole: Some(scorer.compare(&image, None)?),
+                        boundary: Some(scorer.compare(&image, Some(&mask))?),
                         note: None,
-                    }
+                    };
+                    (row, Some(image))
                 }
                 Err(e) => {
-                    if keep {
-                        renders.push(None);
-                    }
-                    Row {
+                    let row = Row {
                         method,
                         step,
-                        precision: precision.map(SlicePrecision::name),
+                        precision,
                         seconds: 0.0,
                         whole: None,
                         boundary: None,
                         note: Some(e.to_string()),
-                    }
+                    };
+                    (row, None)
                 }
             };
+            if keep {
+                renders.push(image);
+            }
             rows.push(row);
-            Ok::<(), crate::Error>(())
+            Ok(())
         };
         for &step in &spec.steps {
             let opts = RenderOptions { step, ..base };
             let stage = format!("{name} raycast {step}");
             let r = renderer
                 .render_with_progress(camera, w, h, &optics, &opts, &|d, t| progress(&stage, d, t));
-            add("raycast", step, None, r)?;
+            add("raycast", step, None, Ok(r?))?;
         }
         for &p in &spec.precisions {
             let opts = RenderOptions {
