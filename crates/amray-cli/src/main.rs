@@ -34,6 +34,8 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Explore a dataset in an interactive window (F1 lists the shortcuts).
     View(Box<commands::view::ViewArgs>),
+    /// Measure image quality against the converged reference (PSNR tables, Figure 6).
+    Quality(commands::quality::QualityArgs),
 }
 
 fn main() {
@@ -47,6 +49,7 @@ fn main() {
         Command::Optics(args) => commands::optics::run(&args),
         Command::Bench(args) => commands::bench::run(&args),
         Command::View(args) => commands::view::run(*args),
+        Command::Quality(args) => commands::quality::run(&args),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

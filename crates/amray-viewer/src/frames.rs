@@ -262,8 +262,13 @@ impl Frames {
                     false,
                 ))
             }
-            (Renderer::Cpu(_), Output::Gpu { .. }) => {
-                unreachable!("the GPU output is made only for a GPU renderer")
+            // The GPU output is made only for the GPU ray caster, and the viewer makes no
+            // slice renderer; an error rather than a panic should that change.
+            (
+                Renderer::Cpu(_) | Renderer::SlicesGpu(..) | Renderer::SlicesCpu(..),
+                Output::Gpu { .. },
+            ) => {
+                anyhow::bail!("the viewer's GPU output needs the GPU ray caster")
             }
         }
     }

@@ -7,5 +7,6 @@ pub mod gpu;
 pub mod info;
 pub mod movie;
 pub mod optics;
+pub mod quality;
 pub mod render;
 pub mod view;

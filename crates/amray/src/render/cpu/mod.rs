@@ -30,6 +30,7 @@ pub(in crate::render) mod skip;
 pub(in crate::render) mod tiles;
 mod volume;
 
+pub(crate) use ray::ray_origin;
 pub use ray::{cast, integrate_ray};
 pub use tiles::{packet_kernel_name, render, render_with_progress};
 pub(in crate::render) use volume::Classification;
