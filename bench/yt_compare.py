@@ -109,11 +109,28 @@ def run_timed(cmd, timeout, log):
 
 
 def check_ok(result, what, log):
+    """False when `what` timed out (yt's renders may: the caller records it); exits when
+    it failed."""
     if result.get("timed_out"):
         return False
     if result["rc"] != 0:
         sys.exit(f"{what} failed with exit status {result['rc']}; see {log}")
     return True
+
+
+def must_finish(result, what, log):
+    """amray's steps have no fallback: a timeout ends the comparison with a message."""
+    if not check_ok(result, what, log):
+        sys.exit(f"{what} timed out; see {log} (raise --timeout)")
+
+
+def write_atomically(path, text):
+    """Write `text` to `path` through a temporary file and a rename, so that an
+    interrupted run leaves the old file or the new one, never half of one."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 def summarise(runs):
@@ -196,7 +213,7 @@ def yt_project(plotfile, npy, resolution):
         "field_units": str(ds.all_data()[field].units),
         "antialias": bool(frb.antialias),
     }
-    Path(str(npy) + ".json").write_text(json.dumps(info))
+    write_atomically(str(npy) + ".json", json.dumps(info))
 
 
 # ---------------------------------------------------------------- the comparison
@@ -377,7 +394,7 @@ def write_markdown(record, json_path, md_path):
         "the pixel: the largest differences sit at the density peak.",
         "",
     ]
-    md_path.write_text("\n".join(lines))
+    write_atomically(md_path, "\n".join(lines))
 
 
 # ---------------------------------------------------------------- the run
@@ -418,7 +435,7 @@ def run_preset(args, work, log):
     plotfile = work / f"{args.preset}.plt"
     made = run_timed([amray, "convert", "--synth", args.preset, "-o", plotfile],
                      args.timeout, log)
-    check_ok(made, "amray convert", log)
+    must_finish(made, "amray convert", log)
     result = {"load_average_start": load_average()}
 
     # Timing: amray and yt alternate, so that both see the same load on this shared host.
@@ -429,7 +446,7 @@ def run_preset(args, work, log):
     for i in range(args.runs):
         print(f"{args.preset}: timing round {i + 1}/{args.runs}", flush=True)
         r = run_timed(amray_cmd, args.timeout, log)
-        check_ok(r, "amray render", log)
+        must_finish(r, "amray render", log)
         amray_runs.append(r)
         if yt_runs and yt_runs[-1].get("timed_out"):
             continue  # one yt timeout is enough to say so
@@ -467,7 +484,7 @@ def run_preset(args, work, log):
             cmd = [amray, "render", plotfile, "-o", npy, "--tf", "projection", "--view", "z",
                    "--width", n, "--interp", interp]
             a = run_timed(cmd, args.timeout, log)
-            check_ok(a, "amray projection", log)
+            must_finish(a, "amray projection", log)
             entry[interp] = compare_projection(npy, yt_npy)
             entry[interp]["amray_wall_s"] = a["wall_s"]
             entry[interp]["amray_command"] = shown(cmd, work)
@@ -510,7 +527,7 @@ def main(args):
     preset.update(versions=record["versions"], command=args.command)
     record["presets"][args.preset] = preset
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(record, indent=1) + "\n")
+    write_atomically(out, json.dumps(record, indent=1) + "\n")
     print(f"wrote {out}")
     write_markdown(record, out, Path(args.markdown))
     print(f"wrote {args.markdown}")
@@ -542,6 +559,10 @@ def parse(argv):
     p.add_argument("--in-venv", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--command", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+    if args.runs < 1:
+        p.error(f"--runs must be at least 1, got {args.runs}")
+    if not (args.timeout > 0 and args.timeout < float("inf")):
+        p.error(f"--timeout must be a positive number of seconds, got {args.timeout}")
     if args.command is None:
         args.command = " ".join(["python3 bench/yt_compare.py", *argv])
     return args

@@ -14,7 +14,7 @@ pub struct ViewArgs {
     /// its DDxxxx directory).
     #[arg(required_unless_present = "synth", conflicts_with = "synth")]
     pub path: Option<PathBuf>,
-    /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³).
+    /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³), data4 (256³).
     #[arg(long, value_name = "PRESET")]
     pub synth: Option<String>,
     /// Random seed of the synthetic dataset (its preset's default when absent).
@@ -33,7 +33,14 @@ pub struct ViewArgs {
 }
 
 fn parse_backend(s: &str) -> Result<Backend, String> {
-    s.parse().map_err(|e: amray::Error| e.to_string())
+    let b: Backend = s.parse().map_err(|e: amray::Error| e.to_string())?;
+    if b.is_slices() {
+        return Err(format!(
+            "the viewer draws with the ray casters (cpu, gpu, auto); {s} is the paper's \
+             comparison baseline, for amray render and amray bench"
+        ));
+    }
+    Ok(b)
 }
 
 fn parse_size(s: &str) -> Result<[u32; 2], String> {
@@ -95,6 +102,10 @@ mod tests {
         assert!(e.to_string().contains("WIDTHxHEIGHT"), "{e}");
         let e = parse(&["--synth", "data1", "--backend", "vulkan"]).unwrap_err();
         assert!(e.to_string().contains("cpu, gpu, auto"), "{e}");
+        for slices in ["slices", "slices-gpu", "slices-cpu"] {
+            let e = parse(&["--synth", "data1", "--backend", slices]).unwrap_err();
+            assert!(e.to_string().contains("ray casters"), "{slices}: {e}");
+        }
         assert_eq!(
             parse(&["--synth", "data1", "--window", "800x600"])
                 .unwrap()

@@ -273,6 +273,12 @@ fn series_tone(p: &mut Prepared, camera: &Camera) -> Result<ToneMap> {
         e => e,
     };
     let tone = series_tone_map(p.scene.tone_map, exposure, || render_image(p, 0, camera))?;
+    // The slices' frame buffer holds radiance at the exposure every frame is shown with
+    // (docs/design.md §7.1), measured once like it, not again per frame.
+    p.slice_exposure = Exposure::Fixed(tone.exposure);
+    if let Some(c) = p.current.as_mut() {
+        c.renderer.set_exposure(p.slice_exposure);
+    }
     if exposure == Some(Exposure::Auto) {
         println!(
             "exposure {:.4} (auto, from the first output), fixed for every frame",
@@ -405,6 +411,9 @@ pub fn run(args: &MovieArgs) -> Result<()> {
     let r = &args.render;
     if args.frames == 0 {
         bail!("--frames must be at least 1");
+    }
+    if r.reference {
+        bail!("--reference renders one image (amray render); a movie's frames use the ray casters");
     }
     let dir = &r.output;
     if dir.extension().is_some_and(|e| e == "png") {

@@ -24,7 +24,7 @@ use crate::progress;
 /// Arguments of `amray quality`.
 #[derive(Args, Debug)]
 pub struct QualityArgs {
-    /// The synthetic preset measured (data1, data2, data3).
+    /// The synthetic preset measured (data1, data2, data3, data4).
     #[arg(long, default_value = "data2")]
     pub preset: String,
     /// Where quality.md, figure6.png and results/quality-<preset>.json go.

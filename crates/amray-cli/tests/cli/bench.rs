@@ -120,11 +120,9 @@ fn paper_md_includes_the_other_measurements_verbatim() {
 #[test]
 fn every_backend_asked_for_gets_a_row_with_fps_or_a_note() {
     let dir = tempfile::tempdir().unwrap();
-    // No GPU is required: a missing adapter is a note, unless AMRAY_REQUIRE_GPU is set
-    // (then the suite must fail, which this test does not want to decide).
-    if std::env::var_os("AMRAY_REQUIRE_GPU").is_some() {
-        return;
-    }
+    // With AMRAY_REQUIRE_GPU=1 (CI, lavapipe) the GPU slices must run too; without it a
+    // missing adapter may be a note, but the CPU backends always measure.
+    let require_gpu = std::env::var("AMRAY_REQUIRE_GPU").as_deref() == Ok("1");
     tiny(dir.path(), &["--backend", "slices-cpu,cpu,slices-gpu,cpu"]);
     let r = results(dir.path());
     let rows = r["presets"][0]["rows"].as_array().unwrap();
@@ -141,6 +139,8 @@ fn every_backend_asked_for_gets_a_row_with_fps_or_a_note() {
         let has_fps = row["fps"].is_object();
         let has_note = row["note"].is_string();
         assert!(has_fps != has_note, "{row}");
+        let must_run = row["backend"] != "slices-gpu" || require_gpu;
+        assert!(has_fps || !must_run, "{row}");
         if has_fps {
             assert!(row["fps"]["median"].as_f64().unwrap() > 0.0, "{row}");
         }

@@ -243,3 +243,23 @@ fn a_pattern_matching_nothing_is_a_clear_error() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad pattern"), "{err}");
 }
+
+#[test]
+fn a_movie_refuses_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let o = amray(&[
+        "movie",
+        "--synth",
+        "data1",
+        "--reference",
+        "--frames",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--reference"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}

@@ -35,6 +35,9 @@ pub(crate) struct Vertex {
 pub(crate) struct SliceGeometry {
     pub vertices: Vec<Vertex>,
     pub slices: u64,
+    /// True when the view needed more than the vertices allowed: `vertices` then holds
+    /// only a prefix, which must not be drawn.
+    pub over_budget: bool,
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -44,7 +47,13 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 impl SliceGeometry {
     /// The slices of the blocks `draw` accepts, seen through `frame`, at `step` cells of
     /// each level.
-    pub fn build(part: &Partition, frame: &Frame, step: f64, draw: impl Fn(u32) -> bool) -> Self {
+    pub fn build(
+        part: &Partition,
+        frame: &Frame,
+        step: f64,
+        max_vertices: usize,
+        draw: impl Fn(u32) -> bool,
+    ) -> Self {
         let e = frame.position();
         let (f, right, up) = (frame.forward(), frame.right(), frame.up());
         let (hw, hh) = frame.half_extent();
@@ -111,6 +120,12 @@ impl SliceGeometry {
                 convex_order(&mut points);
                 clip_to_square(&mut points, SCREEN);
                 if points.len() >= 3 {
+                    // A fine step over a large dataset can ask for more vertices than
+                    // memory holds: stop at the budget rather than grow without bound.
+                    if out.vertices.len() + 3 * (points.len() - 2) > max_vertices {
+                        out.over_budget = true;
+                        return out;
+                    }
                     let slice = [b, (k as i32) as u32];
                     let v = |p: [f64; 2]| Vertex {
                         ndc: [p[0] as f32, p[1] as f32],
@@ -205,7 +220,7 @@ mod tests {
         let part = Partition::build(&h);
         let camera = Camera::axis_view(amray::camera::Axis::Z, h.geometry());
         let frame = camera.frame(64, 64).unwrap();
-        let g = SliceGeometry::build(&part, &frame, 0.5, |b| b == 0);
+        let g = SliceGeometry::build(&part, &frame, 0.5, usize::MAX, |b| b == 0);
         let block = &part.blocks()[0];
         let dx = part.level_dx()[block.level as usize];
         let (lo, hi) = part.block_bounds(block);
@@ -226,7 +241,11 @@ mod tests {
         );
         let ks: Vec<i32> = g.vertices.iter().map(|v| v.slice[1] as i32).collect();
         assert!(ks.windows(2).all(|w| w[0] >= w[1]), "k descends");
-        let all = SliceGeometry::build(&part, &frame, 0.5, |_| true);
+        let all = SliceGeometry::build(&part, &frame, 0.5, usize::MAX, |_| true);
+        assert!(!all.over_budget);
+        // A budget below what the view needs stops the build, never exceeding it.
+        let cut = SliceGeometry::build(&part, &frame, 0.5, all.vertices.len() - 1, |_| true);
+        assert!(cut.over_budget && cut.vertices.len() < all.vertices.len());
         let order: Vec<u32> = part
             .view_order(Viewpoint::Direction(frame.forward()))
             .into_iter()

@@ -28,6 +28,11 @@ use amray::render::{BlendRounding, CpuRenderer, RenderOptions, RenderStats};
 use crate::context::{ErrorScopes, checked};
 use crate::{Error, GpuRenderer, Result};
 use geometry::{SliceGeometry, Vertex};
+
+/// Bytes of one slice vertex.
+const VERTEX_BYTES: u64 = std::mem::size_of::<Vertex>() as u64;
+/// The host memory a frame's slice vertices may take.
+const HOST_VERTEX_BYTES: u64 = 2 << 30;
 use pipeline::{BOXES_BINDING, SLICE_PARAMS_BINDING, SlicePipelines, target_count};
 use target::Targets;
 
@@ -113,6 +118,15 @@ impl SliceRenderer {
         })
     }
 
+    /// The most vertices a frame may draw: what one vertex buffer on this device holds,
+    /// a draw call can count (u32), and at most 2 GiB of host memory.
+    fn max_vertices(&self) -> usize {
+        let device = self.gpu.context().device.limits().max_buffer_size / VERTEX_BYTES;
+        device
+            .min(u32::MAX as u64)
+            .min(HOST_VERTEX_BYTES / VERTEX_BYTES) as usize
+    }
+
     /// The GPU renderer whose resources the slices use (its ray caster renders too).
     pub fn gpu(&self) -> &GpuRenderer {
         &self.gpu
@@ -185,13 +199,33 @@ impl SliceRenderer {
         let geometry = {
             let visible = self.gpu.visible_blocks();
             let draw = |b: u32| !opts.skip_empty || visible.is_none_or(|v| v[b as usize]);
-            SliceGeometry::build(self.gpu.cpu().partition(), &frame, opts.step, draw)
+            SliceGeometry::build(
+                self.gpu.cpu().partition(),
+                &frame,
+                opts.step,
+                self.max_vertices(),
+                draw,
+            )
         };
         self.slices = geometry.slices;
         let ctx = self.gpu.context();
         let (device, queue) = (&ctx.device, &ctx.queue);
         let vertex_bytes: &[u8] = bytemuck::cast_slice(&geometry.vertices);
         let need = (vertex_bytes.len() as u64).max(16);
+        if geometry.over_budget {
+            return Err(Error::TooLarge {
+                adapter,
+                what: format!(
+                    "more than {} slice vertices (the step {} is too fine for this view)",
+                    self.max_vertices(),
+                    opts.step
+                ),
+                need_bytes: (self.max_vertices() as u64 + 1) * VERTEX_BYTES,
+                binding_bytes: device.limits().max_buffer_size,
+                bindings: 1,
+                available_bytes: self.max_vertices() as u64 * VERTEX_BYTES,
+            });
+        }
         if need > device.limits().max_buffer_size {
             return Err(Error::TooLarge {
                 adapter,

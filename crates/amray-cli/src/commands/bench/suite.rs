@@ -170,11 +170,15 @@ pub fn run(s: &Settings, bar: &ProgressBar) -> Result<SuiteReport> {
                     row
                 }
                 SuiteBackend::Gpu => match gpu_of(&mut renderer) {
-                    Some(g) => {
-                        let (row, detail) = gpu_rows(g, &view, &tick)?;
-                        report.gpu_detail = Some(detail);
-                        row
-                    }
+                    // A GPU failure (out of memory on a large preset, say) is the
+                    // row's note; the suite goes on.
+                    Some(g) => match gpu_rows(g, &view, &tick) {
+                        Ok((row, detail)) => {
+                            report.gpu_detail = Some(detail);
+                            row
+                        }
+                        Err(e) => Row::skipped(backend.name(), format!("failed: {e:#}")),
+                    },
                     None => no_gpu(backend, &gpu_state),
                 },
                 SuiteBackend::SlicesCpu => {
@@ -266,9 +270,9 @@ fn open_renderer(s: &Settings, cpu: CpuRenderer, state: &mut GpuState) -> Result
     }
     let (renderer, choice) = Renderer::from_cpu(amray_gpu::Backend::Auto, s.gpu.options(), cpu)?;
     if let Renderer::Cpu(_) = renderer {
-        if std::env::var_os("AMRAY_REQUIRE_GPU").is_some() {
+        if std::env::var("AMRAY_REQUIRE_GPU").as_deref() == Ok("1") {
             bail!(
-                "AMRAY_REQUIRE_GPU is set but the GPU cannot be used: {}",
+                "AMRAY_REQUIRE_GPU=1 but the GPU cannot be used: {}",
                 choice.reason
             );
         }
@@ -338,11 +342,14 @@ impl View<'_> {
         }
         tick();
         let mut stats = Vec::new();
-        self.repeats(tick).run(|| {
+        let timed = self.repeats(tick).run(|| {
             let st = frame(self)?.1;
             stats.push(st);
             Ok(st.seconds)
-        })?;
+        });
+        if let Err(e) = timed {
+            return Ok(Row::skipped(backend.name(), format!("failed: {e:#}")));
+        }
         Ok(row_of(backend, &stats))
     }
 

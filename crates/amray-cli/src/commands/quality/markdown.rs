@@ -72,7 +72,15 @@ pub fn render(
     let _ = writeln!(
         s,
         "- **Mask**: pixels whose ray crosses visible blocks of more than one level (the \
-         level boundaries where the paper says slices fail); its PSNR uses the same peak.\n"
+         level boundaries where the paper says slices fail); its PSNR uses the same peak."
+    );
+    let _ = writeln!(
+        s,
+        "- **Slices**: the CPU slice renderer (`--backend slices-cpu`) with IEEE \
+         nearest-even blends (docs/design.md §7.1), which a GPU with an IEEE blend unit \
+         reproduces; on Mesa's llvmpipe the GPU slices round f16 blends toward zero and \
+         blend u8 at 8 bits, so lavapipe's f16 images are further from f32 than these \
+         (`crates/amray-gpu/tests/slices_match_cpu.rs` states by how much).\n"
     );
     for tf in &r.transfer_functions {
         table(&mut s, tf);
