@@ -446,6 +446,7 @@ pub fn run(args: &MovieArgs) -> Result<()> {
         println!("removed {stale} temporary files of an interrupted run");
     }
     let record = MovieRecord {
+        renderer: r.backend.is_slices().then_some("slices"),
         frames: args.frames,
         label_time: r.label_time,
         path: match &path {

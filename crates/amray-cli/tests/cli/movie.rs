@@ -263,3 +263,32 @@ fn a_movie_refuses_the_reference() {
     assert!(err.contains("--reference"), "{err}");
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn slice_frames_are_not_reused_by_a_ray_caster_movie() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let out_s = out.to_str().unwrap();
+    let args = |backend: &'static str| {
+        vec![
+            "movie",
+            "--synth",
+            "data1",
+            "--frames",
+            "2",
+            "--width",
+            "24",
+            "--backend",
+            backend,
+            "-o",
+            out_s,
+        ]
+    };
+    amray_ok(&args("slices-cpu"));
+    let o = amray(&args("cpu"));
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("renderer"), "{stderr}");
+    let stdout = amray_ok(&args("slices-cpu"));
+    assert!(stdout.contains("0 rendered, 2 reused"), "{stdout}");
+}

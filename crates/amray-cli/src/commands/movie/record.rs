@@ -26,10 +26,14 @@ pub enum PathRecord {
 /// Everything a frame's pixels depend on: the frame count and camera path (which place
 /// each frame's camera), the series in time order, the time label, and the scene of the
 /// first frame with the series' fixed range (data, field, size, camera, transfer
-/// function, sampling, tone map). The backend is not part of it: CPU and GPU frames
-/// agree to 1e-3 of the image maximum.
+/// function, sampling, tone map). The ray caster's backend is not part of it: CPU and GPU
+/// frames agree to 1e-3 of the image maximum; but the slice baseline's frames are
+/// another renderer's, so `renderer` says "slices" for them (and is absent otherwise,
+/// so that records written before it existed still match).
 #[derive(Serialize)]
 pub struct MovieRecord<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub renderer: Option<&'static str>,
     pub frames: u32,
     pub label_time: bool,
     pub path: PathRecord,
