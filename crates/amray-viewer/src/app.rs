@@ -13,6 +13,7 @@ use eframe::egui;
 use crate::camera_control;
 use crate::clock::FrameClock;
 use crate::frames::{Frames, Shown};
+use crate::outlines;
 use crate::panels::{self, PanelInfo};
 use crate::progressive::{Progressive, Quality};
 use crate::saves;
@@ -32,6 +33,8 @@ pub struct ViewerApp {
     note: Option<String>,
     revision: u64,
     auto_exposure: bool,
+    /// Whether the patch boxes are drawn over the picture.
+    boxes: bool,
 }
 
 impl ViewerApp {
@@ -53,6 +56,7 @@ impl ViewerApp {
         Ok(ViewerApp {
             revision: state.revision(),
             auto_exposure: state.auto_exposure,
+            boxes: false,
             state,
             frames,
             progressive: Progressive::new(),
@@ -80,6 +84,7 @@ impl ViewerApp {
             Action::ToggleAutoExposure => s.auto_exposure = !s.auto_exposure,
             Action::Screenshot => self.screenshot(),
             Action::SaveScene => self.save_scene(),
+            Action::ToggleBoxes => self.boxes = !self.boxes,
         }
     }
 
@@ -255,6 +260,36 @@ impl ViewerApp {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter()
                 .image(s.texture, rect, uv, egui::Color32::WHITE);
+        }
+        if self.boxes {
+            self.draw_boxes(ui, rect, [w, h]);
+        }
+    }
+
+    /// The patch boxes over the picture `rect` of `size` pixels, in the painter's
+    /// points; a failure is the status bar's message.
+    fn draw_boxes(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
+        let camera = self.state.scene().camera;
+        let (segments, left_out) =
+            match outlines::patch_outlines(self.frames.hierarchy(), &camera, size) {
+                Ok(o) => o,
+                Err(e) => {
+                    self.note = Some(format!("boxes: {e}"));
+                    return;
+                }
+            };
+        let ppp = ui.ctx().pixels_per_point();
+        let at = |p: [f64; 2]| rect.min + egui::vec2(p[0] as f32 / ppp, p[1] as f32 / ppp);
+        let painter = ui.painter_at(rect);
+        for (a, b, [r, g, bl]) in segments {
+            let stroke = egui::Stroke::new(1.0, egui::Color32::from_rgb(r, g, bl));
+            painter.line_segment([at(a), at(b)], stroke);
+        }
+        if left_out > 0 {
+            self.note = Some(format!(
+                "boxes: the first {} patches shown, {left_out} more left out",
+                outlines::MAX_PATCHES
+            ));
         }
     }
 

@@ -132,6 +132,11 @@ impl Frames {
         })
     }
 
+    /// The data shown.
+    pub fn hierarchy(&self) -> &Hierarchy {
+        self.renderer.cpu().hierarchy()
+    }
+
     /// Which backend runs, and why.
     pub fn choice(&self) -> &BackendChoice {
         &self.choice

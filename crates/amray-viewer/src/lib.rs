@@ -20,6 +20,7 @@ mod args;
 pub mod camera_control;
 mod clock;
 mod frames;
+pub mod outlines;
 mod panels;
 pub mod progressive;
 mod saves;

@@ -21,6 +21,8 @@ pub enum Action {
     SaveScene,
     /// Switch between auto and fixed exposure.
     ToggleAutoExposure,
+    /// Show or hide the patch boxes coloured by level.
+    ToggleBoxes,
 }
 
 /// A key, with Ctrl or not.
@@ -40,7 +42,7 @@ const fn plain(key: Key) -> Chord {
 }
 
 /// Every shortcut: the chord, its label in the help panel, and what it does.
-pub const SHORTCUTS: [(Chord, &str, Action); 10] = [
+pub const SHORTCUTS: [(Chord, &str, Action); 11] = [
     (plain(Key::F1), "F1 or ?", Action::Help),
     (plain(Key::R), "R", Action::Reset),
     (plain(Key::X), "X", Action::AxisView(Axis::X)),
@@ -48,6 +50,7 @@ pub const SHORTCUTS: [(Chord, &str, Action); 10] = [
     (plain(Key::Z), "Z", Action::AxisView(Axis::Z)),
     (plain(Key::O), "O", Action::ToggleLens),
     (plain(Key::E), "E", Action::ToggleAutoExposure),
+    (plain(Key::B), "B", Action::ToggleBoxes),
     (plain(Key::S), "S", Action::Screenshot),
     (
         Chord {
@@ -80,6 +83,7 @@ impl Action {
             Action::Screenshot => "screenshot (PNG of the full-quality frame)",
             Action::SaveScene => "save the scene (TOML for amray render --scene)",
             Action::ToggleAutoExposure => "auto / fixed exposure",
+            Action::ToggleBoxes => "patch boxes coloured by level, on / off",
         }
     }
 }

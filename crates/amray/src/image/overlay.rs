@@ -66,17 +66,8 @@ impl<'a> Canvas<'a> {
     /// (made for this canvas's size), in `colour`. Edges behind a perspective eye are
     /// cut at a near plane.
     pub fn draw_box(&mut self, frame: &Frame, lo: [f64; 3], hi: [f64; 3], colour: [u8; 3]) {
-        let corner = |i: usize| [0, 1, 2].map(|a| if i >> a & 1 == 1 { hi[a] } else { lo[a] });
-        let view = View::new(frame, self.width, self.height);
-        for i in 0..8 {
-            for a in 0..3 {
-                if i >> a & 1 == 0 {
-                    let j = i | 1 << a;
-                    if let Some((p, q)) = view.project_segment(corner(i), corner(j)) {
-                        self.line(p, q, colour);
-                    }
-                }
-            }
+        for (p, q) in box_edges(frame, self.width, self.height, lo, hi) {
+            self.line(p, q, colour);
         }
     }
 
@@ -102,6 +93,32 @@ impl<'a> Canvas<'a> {
             }
         }
     }
+}
+
+/// The edges of the box `lo..hi` (physical coordinates) as `frame` sees them in an image
+/// of `width` x `height` pixels: up to twelve segments in pixel coordinates (x right, y
+/// down, the top-left corner at 0, 0), cut at a near plane where they pass behind a
+/// perspective eye and not clipped to the image (a window draws them with its own
+/// painter, which clips).
+pub fn box_edges(
+    frame: &Frame,
+    width: u32,
+    height: u32,
+    lo: [f64; 3],
+    hi: [f64; 3],
+) -> Vec<([f64; 2], [f64; 2])> {
+    let corner = |i: usize| [0, 1, 2].map(|a| if i >> a & 1 == 1 { hi[a] } else { lo[a] });
+    let view = View::new(frame, width, height);
+    let mut edges = Vec::with_capacity(12);
+    for i in 0..8 {
+        for a in 0..3 {
+            if i >> a & 1 == 0 {
+                let j = i | 1 << a;
+                edges.extend(view.project_segment(corner(i), corner(j)));
+            }
+        }
+    }
+    edges
 }
 
 /// `image` tone-mapped with `tone`, with every block of `partition` outlined by level
@@ -221,6 +238,28 @@ fn clip_to_rect(a: [f64; 2], b: [f64; 2], size: [f64; 2]) -> Option<([f64; 2], [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_box_has_twelve_edges_at_its_projected_corners() {
+        use crate::camera::{Camera, Lens};
+        let camera = Camera {
+            position: [0.5, 0.5, 5.0],
+            look_at: [0.5, 0.5, 0.5],
+            up: [0.0, 1.0, 0.0],
+            lens: Lens::Orthographic { width: 1.0 },
+        };
+        let frame = camera.frame(100, 100).unwrap();
+        let edges = box_edges(&frame, 100, 100, [0.25; 3], [0.75; 3]);
+        assert_eq!(edges.len(), 12);
+        // Seen along z, every end is one of the square's corners at 25 or 75 pixels.
+        for (a, b) in edges {
+            for p in [a, b] {
+                for c in p {
+                    assert!((c - 25.0).abs() < 1e-9 || (c - 75.0).abs() < 1e-9, "{p:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn segments_are_clipped_to_the_image() {
