@@ -9,7 +9,7 @@ use crate::Result;
 use crate::camera::Camera;
 use crate::optics::Optics;
 use crate::render::CpuRenderer;
-use crate::render::cpu::{Volume, ray_origin};
+use crate::render::cpu::ray_origin;
 
 /// One flag per pixel, row-major, row 0 at the top.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -66,7 +66,6 @@ pub fn level_boundary_mask(
     let frame = camera.frame(width, height)?;
     let partition = renderer.partition();
     let bricks = renderer.bricks(optics);
-    let volume = Volume::new(partition, bricks, optics);
     let visible: Vec<bool> = bricks
         .all()
         .iter()
@@ -78,7 +77,7 @@ pub fn level_boundary_mask(
         .map(|i| {
             let (x, y) = ((i % width as usize) as f64, (i / width as usize) as f64);
             let (o, d) = frame.ray(x + 0.5, y + 0.5);
-            let o = ray_origin(&volume, &frame, o, d);
+            let o = ray_origin(partition, &frame, o, d);
             let mut last = None;
             let mut crosses = false;
             partition.traverse(o, d, 0.0, f64::INFINITY, |b, _, _| {

@@ -6,6 +6,7 @@ use super::Volume;
 use super::block::{BlockMarch, march_path};
 use crate::camera::Frame;
 use crate::integrator::RayState;
+use crate::partition::Partition;
 use crate::render::RenderOptions;
 
 /// Integrate one camera ray through the volume; `counters` gathers (samples, skipped
@@ -18,17 +19,22 @@ pub fn cast(
     d: [f64; 3],
     counters: &mut (u64, u64),
 ) -> RayState {
-    let o = ray_origin(volume, frame, o, d);
+    let o = ray_origin(volume.partition, frame, o, d);
     integrate_ray(volume, opts, o, d, 0.0, f64::INFINITY, counters)
 }
 
 /// Where a camera ray starts: at the eye for perspective, and moved back along `d` for
 /// orthographic rays, so that they see the whole domain along the view.
-pub(crate) fn ray_origin(volume: &Volume, frame: &Frame, o: [f64; 3], d: [f64; 3]) -> [f64; 3] {
+pub(crate) fn ray_origin(
+    partition: &Partition,
+    frame: &Frame,
+    o: [f64; 3],
+    d: [f64; 3],
+) -> [f64; 3] {
     if frame.is_perspective() {
         return o;
     }
-    let (lo, hi) = volume.partition.domain_bounds();
+    let (lo, hi) = partition.domain_bounds();
     let centre = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
     let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
     let to_centre = (0..3)

@@ -155,7 +155,7 @@ fn camera_rays(volume: &Volume, frame: &Frame, pixels: &[(u32, u32)]) -> RayPack
     if !frame.is_perspective() {
         for k in 0..pixels.len() {
             let at = ray_origin(
-                volume,
+                volume.partition,
                 frame,
                 [0, 1, 2].map(|a| o[a][k]),
                 [0, 1, 2].map(|a| d[a][k]),

@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use super::cpu::{Volume, ray_origin};
+use super::cpu::ray_origin;
 use super::{CpuRenderer, RenderOptions, RenderStats};
 use crate::camera::Camera;
 use crate::optics::Optics;
@@ -72,20 +72,13 @@ impl CpuRenderer {
         opts.check()?;
         let start = std::time::Instant::now();
         let frame = camera.frame(width, height)?;
-        let volume = Volume::with_secondary(
-            self.partition(),
-            self.bricks(optics),
-            self.secondary_bricks(optics),
-            optics,
-        )?;
-        let bricks = volume.bricks;
-        let pruned = if opts.skip_empty {
-            self.partition().subtree_all(|b| {
-                let brick = bricks.get(b as usize);
-                optics.is_invisible(brick.min, brick.max)
-            })
+        // The ray caster's volume, with its kept classification: the subtrees it prunes
+        // are those whose every block is invisible, the only skipping the reference does.
+        let volume = self.volume(optics)?;
+        let pruned: &[bool] = if opts.skip_empty {
+            &volume.classes.pruned
         } else {
-            Vec::new()
+            &[]
         };
         let done = AtomicU64::new(0);
         let rows: Vec<(Vec<march::Pixel>, u64)> = (0..height)
@@ -95,8 +88,8 @@ impl CpuRenderer {
                 let row = (0..width)
                     .map(|x| {
                         let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
-                        let o = ray_origin(&volume, &frame, o, d);
-                        let p = march::cast(&volume, &opts, &pruned, o, d);
+                        let o = ray_origin(volume.partition, &frame, o, d);
+                        let p = march::cast(&volume, &opts, pruned, o, d);
                         samples += p.samples;
                         p
                     })

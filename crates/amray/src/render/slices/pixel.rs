@@ -43,7 +43,7 @@ pub(super) fn slice_pixel(
     counters: &mut (u64, u64),
 ) -> RayState {
     let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
-    let o = ray_origin(volume, frame, o, d);
+    let o = ray_origin(volume.partition, frame, o, d);
     let pruned: &[bool] = if opts.skip_empty {
         &volume.classes.pruned
     } else {
