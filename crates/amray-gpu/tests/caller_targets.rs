@@ -95,20 +95,13 @@ fn texture(
     usage: wgpu::TextureUsages,
     wider: u32,
 ) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("caller's texture"),
-        size: wgpu::Extent3d {
-            width: SIZE[0] + wider,
-            height: SIZE[1],
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
+    amray_gpu::frame_texture(
+        device,
+        "caller's texture",
+        (SIZE[0] + wider, SIZE[1]),
         format,
         usage,
-        view_formats: &[],
-    })
+    )
 }
 
 /// Wait for `buffer` mapped for reading and return its bytes.

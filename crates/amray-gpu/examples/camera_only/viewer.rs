@@ -23,20 +23,13 @@ pub fn run(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let device = gpu.context().device.clone();
     let queue = gpu.context().queue.clone();
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("window"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba8Unorm,
-        usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    });
+    let texture = amray_gpu::frame_texture(
+        &device,
+        "window",
+        (width, height),
+        wgpu::TextureFormat::Rgba8Unorm,
+        wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+    );
     let buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("caller's radiance"),
         size: width as u64 * height as u64 * 24,

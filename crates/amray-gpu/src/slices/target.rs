@@ -79,20 +79,13 @@ impl Targets {
         }
         let textures: Vec<wgpu::Texture> = (0..count)
             .map(|_| {
-                device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("amray slices target"),
-                    size: wgpu::Extent3d {
-                        width,
-                        height,
-                        depth_or_array_layers: 1,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: format(precision),
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                })
+                crate::frame_texture(
+                    device,
+                    "amray slices target",
+                    (width, height),
+                    format(precision),
+                    wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                )
             })
             .collect();
         let views = textures
