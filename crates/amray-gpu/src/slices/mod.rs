@@ -31,7 +31,7 @@ use geometry::{SliceGeometry, Vertex};
 
 /// Bytes of one slice vertex.
 const VERTEX_BYTES: u64 = std::mem::size_of::<Vertex>() as u64;
-/// The host memory a frame's slice vertices may take.
+/// The bytes of vertices a frame may build (see `max_vertices` for the peak).
 const HOST_VERTEX_BYTES: u64 = 2 << 30;
 use pipeline::{BOXES_BINDING, SLICE_PARAMS_BINDING, SlicePipelines, target_count};
 use target::Targets;
@@ -119,7 +119,9 @@ impl SliceRenderer {
     }
 
     /// The most vertices a frame may draw: what one vertex buffer on this device holds,
-    /// a draw call can count (u32), and at most 2 GiB of host memory.
+    /// a draw call can count (u32), and at most 2 GiB of vertices (a frame's peak host
+    /// memory is a few times that: the growing list, its bytes, and on a software
+    /// adapter the buffer itself; 7.8 GB measured at the cap).
     fn max_vertices(&self) -> usize {
         let device = self.gpu.context().device.limits().max_buffer_size / VERTEX_BYTES;
         device
