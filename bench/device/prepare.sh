@@ -6,6 +6,7 @@
 #   .devbin/gpu_matches_cpu  the GPU test suites (crates/amray-gpu/tests), stripped
 #   .devbin/caller_targets
 #   .devbin/gpu_sweep        workgroup shape x ray set-up x brick format x storage on data3
+#   .devbin/frame_times      the viewer's two paths (reduced while dragging, full when still)
 #   .gl/*.deb                the Vulkan/EGL loaders (the device README's recipe)
 #
 # Both folders are git-ignored; the device call carries them:
@@ -15,6 +16,7 @@ cd "$(dirname "$0")/../.."
 
 cargo build --release -p amray-cli
 cargo build --release -p amray-gpu --example gpu_sweep
+cargo build --release -p amray-viewer --example frame_times
 rm -rf .devbin
 mkdir -p .devbin
 for test in gpu_matches_cpu caller_targets; do
@@ -30,7 +32,8 @@ for line in sys.stdin:
 done
 cp target/release/amray .devbin/amray
 cp target/release/examples/gpu_sweep .devbin/gpu_sweep
-strip .devbin/amray .devbin/gpu_matches_cpu .devbin/caller_targets .devbin/gpu_sweep
+cp target/release/examples/frame_times .devbin/frame_times
+strip .devbin/amray .devbin/gpu_matches_cpu .devbin/caller_targets .devbin/gpu_sweep .devbin/frame_times
 git rev-parse --short HEAD >.devbin/commit
 git diff --quiet HEAD || echo "+ uncommitted changes" >>.devbin/commit
 
