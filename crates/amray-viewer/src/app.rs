@@ -1,31 +1,82 @@
-//! The window: eframe's app over [`ViewerState`] and [`Frames`]. Each egui pass reads
-//! the keys and the mouse, draws the panels, commits their edits through the library's
-//! checks, renders a frame when [`Progressive`] says one is due, and paints it. Nothing
-//! here decides a rule or a default: those are the library's.
+//! The window: eframe's app over the data shown ([`ViewerState`], the series and its
+//! [`Playback`]) and the render thread. Each egui pass collects the render thread's
+//! replies (frames, screenshots, renderers ready) without waiting, advances a playing
+//! series, reads the keys and the mouse, draws the panels, commits their edits through
+//! the library's checks, asks for a frame when [`Progressive`] says one is due (the
+//! newest request replaces one not yet started), and paints the last frame that
+//! arrived. Data that cannot be opened leave the window up with the library's message
+//! and the Data section to open others. Nothing here decides a rule or a default:
+//! those are the library's.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use amray::image::{Exposure, ToneMap};
-use amray_gpu::Backend;
+use amray::series::Series;
+use amray_gpu::{Backend, BackendChoice};
 use eframe::egui;
 
-use crate::camera_control;
 use crate::clock::FrameClock;
-use crate::frames::{Frames, Shown};
-use crate::outlines;
+use crate::display::Display;
+use crate::frames::TexturePool;
+use crate::jobs::{self, Job, Reply};
+use crate::open::{self, OpenRequest, Opened};
+use crate::open_panel::OpenPanel;
 use crate::panels::{self, PanelInfo};
+use crate::picture;
 use crate::progressive::{Progressive, Quality};
 use crate::saves;
+use crate::series::Playback;
 use crate::shortcuts::{self, Action};
 use crate::state::ViewerState;
+use crate::worker::Worker;
+
+/// The message colour.
+const ERROR: egui::Color32 = egui::Color32::from_rgb(255, 96, 96);
+
+/// Data shown: the series (one output for a single dataset), the output on screen, and
+/// the scene over it.
+struct Loaded {
+    series: Series,
+    playback: Playback,
+    state: ViewerState,
+}
+
+/// The window's title for the data `opened`.
+pub fn title(opened: Option<&Opened>) -> String {
+    match opened {
+        Some(o) if o.series.outputs().len() > 1 => format!(
+            "amray view: {} (+{} outputs)",
+            o.state.hierarchy().origin(),
+            o.series.outputs().len() - 1
+        ),
+        Some(o) => format!("amray view: {}", o.state.hierarchy().origin()),
+        None => "amray view".to_string(),
+    }
+}
 
 /// The viewer's window state.
 pub struct ViewerApp {
-    state: ViewerState,
-    frames: Frames,
+    ctx: egui::Context,
+    data: Option<Loaded>,
+    worker: Worker<Job, Reply>,
+    display: Display,
+    /// Why nothing is shown, when no data are.
+    load_error: Option<String>,
+    open_panel: OpenPanel,
+    /// The view's size asked for on the command line, for data opened later.
+    size: [u32; 2],
+    choice: Option<BackendChoice>,
+    /// Counts the data given to the render thread.
+    data_id: u64,
+    /// Counts the changes of what the picture should show; a frame is current when its
+    /// key is this one.
+    key: u64,
+    /// The frame asked for and not yet arrived.
+    requested: Option<(u64, Quality)>,
+    /// The exposure of the last frame, and the range of its field.
+    exposure: f32,
+    data_range: Option<[f64; 2]>,
     progressive: Progressive,
-    shown: Option<Shown>,
     clock: FrameClock,
     out_dir: PathBuf,
     help: bool,
@@ -35,43 +86,156 @@ pub struct ViewerApp {
     auto_exposure: bool,
     /// Whether the patch boxes are drawn over the picture.
     boxes: bool,
+    /// Whether the render thread's end was reported.
+    worker_ended: bool,
 }
 
 impl ViewerApp {
-    /// The app over `state`, rendering with `backend` on the window's device when it has
-    /// one.
+    /// The app showing `opened` (or its error), opened as `request` asked, rendering
+    /// with `backend` on the window's device when it has one.
     pub fn new(
         cc: &eframe::CreationContext<'_>,
-        state: ViewerState,
+        request: OpenRequest,
+        opened: Result<Opened, String>,
         backend: Backend,
         out_dir: PathBuf,
     ) -> anyhow::Result<ViewerApp> {
-        let frames = Frames::new(
+        let pool = TexturePool::default();
+        let worker = jobs::spawn(
             backend,
-            cc.wgpu_render_state.as_ref(),
-            state.hierarchy(),
-            &state.scene().field,
+            cc.wgpu_render_state.clone(),
+            pool.clone(),
+            cc.egui_ctx.clone(),
         )?;
-        println!("{}", frames.choice());
-        Ok(ViewerApp {
-            revision: state.revision(),
-            auto_exposure: state.auto_exposure,
-            boxes: false,
-            state,
-            frames,
+        let mut app = ViewerApp {
+            ctx: cc.egui_ctx.clone(),
+            data: None,
+            worker,
+            display: Display::new(pool),
+            load_error: None,
+            open_panel: OpenPanel {
+                path: request
+                    .paths
+                    .first()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                field: request.field.clone().unwrap_or_default(),
+            },
+            size: request.size,
+            choice: None,
+            data_id: 0,
+            key: 0,
+            requested: None,
+            exposure: 1.0,
+            data_range: None,
             progressive: Progressive::new(),
-            shown: None,
             clock: FrameClock::default(),
             out_dir,
             help: false,
             note: None,
-        })
+            revision: 0,
+            auto_exposure: false,
+            boxes: false,
+            worker_ended: false,
+        };
+        app.install(opened);
+        Ok(app)
+    }
+
+    /// Show `opened` from now on, or say why it could not be opened (keeping the data
+    /// shown, if any).
+    fn install(&mut self, opened: Result<Opened, String>) {
+        let o = match opened {
+            Ok(o) => o,
+            Err(e) => return self.fail(e),
+        };
+        self.ctx
+            .send_viewport_cmd(egui::ViewportCommand::Title(title(Some(&o))));
+        self.give_data(&o.state, o.renderer);
+        self.revision = o.state.revision();
+        self.auto_exposure = o.state.auto_exposure;
+        self.load_error = None;
+        self.data = Some(Loaded {
+            playback: Playback::new(o.series.outputs().len()),
+            series: o.series,
+            state: o.state,
+        });
+        if let Some(e) = o.field_error {
+            self.fail(e);
+        }
+        self.stale();
+    }
+
+    /// Hand the render thread the data `state` shows.
+    fn give_data(&mut self, state: &ViewerState, renderer: Option<amray::render::CpuRenderer>) {
+        self.data_id += 1;
+        self.data_range = None;
+        self.worker.queue(Job::Data {
+            id: self.data_id,
+            hierarchy: Box::new(state.hierarchy().clone()),
+            field: state.scene().field.clone(),
+            renderer: renderer.map(Box::new),
+        });
+    }
+
+    /// Show the message `e` (and print it, for scripts and tests).
+    fn fail(&mut self, e: String) {
+        println!("error: {e}");
+        match &mut self.data {
+            Some(d) => d.state.set_error(e),
+            None => self.load_error = Some(e),
+        }
+    }
+
+    /// What the picture shows is out of date.
+    fn stale(&mut self) {
+        self.key += 1;
+        self.progressive.changed(Instant::now());
+    }
+
+    /// Open what the Data section names, in place of the data shown.
+    fn open_from_panel(&mut self) {
+        let p = &self.open_panel;
+        let size = self.data.as_ref().map_or(self.size, |d| {
+            let i = d.state.scene().image;
+            [i.width, i.height]
+        });
+        let request = OpenRequest {
+            paths: vec![PathBuf::from(p.path.trim())],
+            synth: None,
+            field: (!p.field.is_empty()).then(|| p.field.clone()),
+            size,
+            field_setting: "the Data section's field menu",
+        };
+        let opened = open::open(&request);
+        self.install(opened);
+    }
+
+    /// Show another output of the series, as `pick` chooses; the camera and the
+    /// transfer function stay.
+    fn pick_output(&mut self, pick: impl FnOnce(&mut Playback, Instant) -> bool) {
+        let Some(d) = &mut self.data else { return };
+        if !pick(&mut d.playback, Instant::now()) {
+            return;
+        }
+        let out = &d.series.outputs()[d.playback.index()];
+        d.state
+            .set_data(out.dataset.hierarchy.clone(), out.source.clone());
+        self.revision = d.state.revision();
+        let state = self.data.take().expect("matched above");
+        self.give_data(&state.state, None);
+        self.data = Some(state);
+        self.stale();
     }
 
     fn act(&mut self, action: Action) {
-        let s = &mut self.state;
+        if action == Action::Help {
+            self.help = !self.help;
+            return;
+        }
+        let Some(d) = &mut self.data else { return };
+        let s = &mut d.state;
         match action {
-            Action::Help => self.help = !self.help,
             Action::Reset => {
                 s.reset_camera();
             }
@@ -85,49 +249,146 @@ impl ViewerApp {
             Action::Screenshot => self.screenshot(),
             Action::SaveScene => self.save_scene(),
             Action::ToggleBoxes => self.boxes = !self.boxes,
+            Action::TogglePlay => d.playback.toggle_play(Instant::now()),
+            Action::NextOutput => self.pick_output(|p, t| p.step(1, t)),
+            Action::PreviousOutput => self.pick_output(|p, t| p.step(-1, t)),
+            Action::Help => {}
         }
     }
 
-    /// The exposure a saved scene or screenshot uses: the one on screen.
-    fn exposure(&self) -> f32 {
-        if self.state.auto_exposure {
-            self.frames.exposure
+    /// The exposure a saved scene uses: the one on screen.
+    fn exposure(&self, state: &ViewerState) -> f32 {
+        if state.auto_exposure {
+            self.exposure
         } else {
-            self.state.scene().tone_map.exposure
+            state.scene().tone_map.exposure
         }
     }
 
+    /// The full-quality frame of the scene, rendered and written on the render thread.
     fn screenshot(&mut self) {
-        let scene = self.state.scene().clone();
-        let result = self.frames.full_image(&scene).and_then(|image| {
-            let exposure = if self.state.auto_exposure {
-                Exposure::Auto.resolve(&image)
-            } else {
-                scene.tone_map.exposure
-            };
-            let tone = ToneMap {
-                exposure,
-                ..scene.tone_map
-            };
-            saves::screenshot(&self.out_dir, &image, &tone)
+        let Some(d) = &self.data else { return };
+        self.worker.queue(Job::Screenshot {
+            data: self.data_id,
+            scene: Box::new(d.state.scene().clone()),
+            auto_exposure: d.state.auto_exposure,
+            out_dir: self.out_dir.clone(),
         });
-        self.report("screenshot", result);
+        self.note = Some("screenshot: rendering the full-quality frame".into());
     }
 
     fn save_scene(&mut self) {
-        let scene = self.state.scene_to_save(self.exposure());
+        let Some(d) = &self.data else { return };
+        let scene = d.state.scene_to_save(self.exposure(&d.state));
         let result = saves::save_scene(&self.out_dir, &scene);
-        self.report("scene", result);
+        self.report("scene", result.map_err(|e| format!("{e:#}")));
     }
 
-    fn report(&mut self, what: &str, result: anyhow::Result<PathBuf>) {
+    fn report(&mut self, what: &str, result: Result<PathBuf, String>) {
         match result {
             Ok(path) => {
                 // The line end-to-end tests wait for.
                 println!("{what}: {}", path.display());
                 self.note = Some(format!("{what} saved to {}", path.display()));
             }
-            Err(e) => self.state.set_error(format!("{what} not saved: {e:#}")),
+            Err(e) => {
+                self.note = None;
+                self.fail(format!("{what} not saved: {e}"));
+            }
+        }
+    }
+
+    /// Take what the render thread sent, without waiting.
+    fn replies(&mut self, ctx: &egui::Context) {
+        for reply in self.worker.results() {
+            match reply {
+                Reply::Data { id, result } if id == self.data_id => match result {
+                    Ok(choice) => {
+                        if self.choice.as_ref() != Some(&choice) {
+                            // The line end-to-end tests wait for first.
+                            println!("{choice}");
+                            self.choice = Some(choice);
+                        }
+                    }
+                    Err(e) => self.fail(e),
+                },
+                Reply::Data { .. } => {}
+                Reply::Frame { key, result } => self.frame(ctx, key, result),
+                Reply::Saved(result) => self.report("screenshot", result),
+            }
+        }
+        if self.worker.ended() && !self.worker_ended {
+            self.worker_ended = true;
+            self.fail("the render thread ended (its panic is on stderr)".into());
+        }
+    }
+
+    /// A frame arrived: shown even when stale (the newer one is on its way), counted as
+    /// drawn when current.
+    fn frame(&mut self, ctx: &egui::Context, key: u64, result: Result<jobs::FrameOut, String>) {
+        let current = key == self.key;
+        match result {
+            Ok(out) => {
+                let (quality, again) = (out.drawn.quality, out.drawn.again);
+                self.display.show(ctx, out.drawn);
+                self.exposure = out.exposure;
+                self.data_range = out.data_range.or(self.data_range);
+                self.clock.record(quality, out.seconds, Instant::now());
+                if current {
+                    // A new exposure measured after a GPU frame: draw the full frame again.
+                    self.progressive
+                        .drawn(if again { Quality::Reduced } else { quality });
+                    if self.requested == Some((key, quality)) {
+                        self.requested = None;
+                    }
+                    if let (Quality::Full, false, Some(d)) = (quality, again, &mut self.data) {
+                        d.playback.drawn_full();
+                    }
+                }
+            }
+            Err(e) if current => {
+                self.fail(e);
+                // Not again until something changes.
+                self.progressive.drawn(Quality::Full);
+                self.requested = None;
+            }
+            Err(_) => {}
+        }
+    }
+
+    /// Ask for the frame that is due, unless it was asked for already.
+    fn request_frame(&mut self) {
+        let Some(d) = &self.data else { return };
+        let Some(quality) = self.progressive.next(Instant::now()) else {
+            return;
+        };
+        if self.requested == Some((self.key, quality)) {
+            return;
+        }
+        self.worker.latest(Job::Frame {
+            key: self.key,
+            data: self.data_id,
+            scene: Box::new(d.state.scene().clone()),
+            quality,
+            auto_exposure: d.state.auto_exposure,
+        });
+        self.requested = Some((self.key, quality));
+    }
+
+    /// Wake up when a frame or the next output becomes due; a frame asked for wakes the
+    /// window itself when it arrives.
+    fn schedule(&self, ctx: &egui::Context) {
+        let Some(d) = &self.data else { return };
+        let now = Instant::now();
+        let waiting = self
+            .progressive
+            .next(now)
+            .is_some_and(|q| self.requested == Some((self.key, q)));
+        if !waiting && let Some(wait) = self.progressive.wake_in(now) {
+            ctx.request_repaint_after(wait);
+        }
+        if let Some(wait) = d.playback.wake_in(now) {
+            ctx.request_repaint_after(wait);
         }
     }
 
@@ -155,65 +416,16 @@ impl ViewerApp {
         }
     }
 
-    /// The mouse over the picture: drag orbits, Shift- or right-drag pans, the wheel
-    /// zooms; sizes in pixels.
-    fn mouse(&mut self, ui: &egui::Ui, response: &egui::Response, view: [f64; 2]) {
-        let ppp = f64::from(ui.ctx().pixels_per_point());
-        if response.dragged() {
-            let d = response.drag_delta();
-            let (dx, dy) = (f64::from(d.x) * ppp, f64::from(d.y) * ppp);
-            let shift = ui.input(|i| i.modifiers.shift);
-            if shift || response.dragged_by(egui::PointerButton::Secondary) {
-                self.state
-                    .move_camera(|c| camera_control::pan(c, dx, dy, view[0], view[1]));
-            } else if dx != 0.0 || dy != 0.0 {
-                self.state.move_camera(|c| camera_control::orbit(c, dx, dy));
-            }
-        }
-        if response.hovered() {
-            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            if scroll != 0.0 {
-                self.state
-                    .move_camera(|c| camera_control::zoom(c, f64::from(scroll)));
-            }
-        }
-    }
-
-    /// Render a frame if one is due.
-    fn render(&mut self, ctx: &egui::Context) {
-        let now = Instant::now();
-        let Some(quality) = self.progressive.next(now) else {
-            return;
-        };
-        let start = Instant::now();
-        let scene = self.state.scene().clone();
-        match self
-            .frames
-            .render(ctx, &scene, quality, self.state.auto_exposure)
-        {
-            Ok((shown, again)) => {
-                self.shown = Some(shown);
-                self.clock
-                    .record(quality, start.elapsed().as_secs_f64(), Instant::now());
-                // A new exposure measured after a GPU frame: draw the full frame again.
-                self.progressive
-                    .drawn(if again { Quality::Reduced } else { quality });
-            }
-            Err(e) => {
-                self.state.set_error(format!("{e:#}"));
-                // Not again until something changes.
-                self.progressive.drawn(Quality::Full);
-            }
-        }
-    }
-
     fn status(&mut self, ui: &mut egui::Ui) {
         let now = Instant::now();
         // One line, so that a long message never changes the picture's size.
         ui.horizontal(|ui| {
-            ui.label(self.frames.choice().to_string());
+            match &self.choice {
+                Some(c) => ui.label(c.to_string()),
+                None => ui.label("renderer: starting"),
+            };
             ui.separator();
-            if let Some(s) = &self.shown {
+            if let Some(s) = &self.display.shown {
                 ui.label(format!("{} {}x{}", s.quality.name(), s.size[0], s.size[1]));
                 ui.separator();
             }
@@ -223,8 +435,37 @@ impl ViewerApp {
                 ui.label(n);
             }
         });
-        if let Some(e) = self.state.error() {
-            ui.colored_label(egui::Color32::from_rgb(255, 96, 96), e);
+        if let Some(e) = self.data.as_ref().and_then(|d| d.state.error()) {
+            ui.colored_label(ERROR, e);
+        }
+    }
+
+    /// The series bar: play or pause, the output slider and the output's label.
+    fn series_bar(&mut self, ui: &mut egui::Ui) {
+        let Some(d) = &self.data else { return };
+        let (index, len, playing) = (
+            d.playback.index(),
+            d.playback.outputs(),
+            d.playback.playing(),
+        );
+        let label = d.series.outputs()[index].label();
+        let mut actions = Vec::new();
+        let mut pick = index;
+        ui.horizontal(|ui| {
+            let play = ui.button(if playing { "Pause" } else { "Play" });
+            if play.clicked() {
+                // Else Space would press the focused button as well as play.
+                play.surrender_focus();
+                actions.push(Action::TogglePlay);
+            }
+            ui.add(egui::Slider::new(&mut pick, 0..=len - 1).text(format!("of {len}")));
+            ui.label(label);
+        });
+        if pick != index {
+            self.pick_output(|p, t| p.go_to(pick, t));
+        }
+        for a in actions {
+            self.act(a);
         }
     }
 
@@ -247,67 +488,95 @@ impl ViewerApp {
     fn picture(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let Some(d) = &mut self.data else {
+            let e = self.load_error.as_deref().unwrap_or("no data");
+            let text = format!("{e}\n\nOpen another dataset in the Data section on the left.");
+            ui.painter().text(
+                rect.left_top() + egui::vec2(16.0, 16.0),
+                egui::Align2::LEFT_TOP,
+                text,
+                egui::FontId::proportional(16.0),
+                ERROR,
+            );
+            return;
+        };
         let ppp = ui.ctx().pixels_per_point();
         let (w, h) = (
             (rect.width() * ppp).round().max(1.0) as u32,
             (rect.height() * ppp).round().max(1.0) as u32,
         );
-        self.state.resize(w, h);
-        self.mouse(ui, &response, [f64::from(w), f64::from(h)]);
+        d.state.resize(w, h);
+        picture::mouse(&mut d.state, ui, &response, [f64::from(w), f64::from(h)]);
         self.commit();
-        self.render(ui.ctx());
-        if let Some(s) = &self.shown {
+        self.request_frame();
+        if let Some(s) = &self.display.shown {
             let uv = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0));
             ui.painter()
                 .image(s.texture, rect, uv, egui::Color32::WHITE);
         }
-        if self.boxes {
-            self.draw_boxes(ui, rect, [w, h]);
+        let Some(d) = &self.data else { return };
+        if d.series.outputs().len() > 1 {
+            let label = d.series.outputs()[d.playback.index()].label();
+            ui.painter().text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                label,
+                egui::FontId::proportional(16.0),
+                egui::Color32::WHITE,
+            );
         }
-    }
-
-    /// The patch boxes over the picture `rect` of `size` pixels, in the painter's
-    /// points; a failure is the status bar's message.
-    fn draw_boxes(&mut self, ui: &egui::Ui, rect: egui::Rect, size: [u32; 2]) {
-        let camera = self.state.scene().camera;
-        let (segments, left_out) =
-            match outlines::patch_outlines(self.frames.hierarchy(), &camera, size) {
-                Ok(o) => o,
-                Err(e) => {
-                    self.note = Some(format!("boxes: {e}"));
-                    return;
-                }
-            };
-        let ppp = ui.ctx().pixels_per_point();
-        let at = |p: [f64; 2]| rect.min + egui::vec2(p[0] as f32 / ppp, p[1] as f32 / ppp);
-        let painter = ui.painter_at(rect);
-        for (a, b, [r, g, bl]) in segments {
-            let stroke = egui::Stroke::new(1.0, egui::Color32::from_rgb(r, g, bl));
-            painter.line_segment([at(a), at(b)], stroke);
-        }
-        if left_out > 0 {
-            self.note = Some(format!(
-                "boxes: the first {} patches shown, {left_out} more left out",
-                outlines::MAX_PATCHES
-            ));
+        if self.boxes
+            && let Some(n) = picture::draw_boxes(&d.state, ui, rect, [w, h])
+        {
+            self.note = Some(n);
         }
     }
 
     /// Take the panels' edits, and note any change of the scene or the exposure mode.
     fn commit(&mut self) {
-        self.state.commit();
-        if self.auto_exposure != self.state.auto_exposure {
-            if !self.state.auto_exposure {
+        let Some(d) = &mut self.data else { return };
+        d.state.commit();
+        let mut stale = false;
+        if self.auto_exposure != d.state.auto_exposure {
+            if !d.state.auto_exposure {
                 // Keep the picture's brightness: the fixed exposure starts at the measured.
-                let e = self.frames.exposure;
-                self.state.edit(|s| s.tone_map.exposure = e);
+                let e = self.exposure;
+                d.state.edit(|s| s.tone_map.exposure = e);
             }
-            self.auto_exposure = self.state.auto_exposure;
-            self.progressive.changed(Instant::now());
+            self.auto_exposure = d.state.auto_exposure;
+            stale = true;
         }
-        if self.revision != self.state.revision() {
-            self.revision = self.state.revision();
-            self.progressive.changed(Instant::now());
+        if self.revision != d.state.revision() {
+            self.revision = d.state.revision();
+            stale = true;
+        }
+        if stale {
+            self.stale();
+        }
+    }
+
+    /// The side panel: the Data section, then the scene's controls when data are shown.
+    fn side_panel(&mut self, ui: &mut egui::Ui) -> Vec<Action> {
+        let fields = self
+            .data
+            .as_ref()
+            .map(|d| d.state.hierarchy().fields().to_vec())
+            .unwrap_or_default();
+        let open = egui::CollapsingHeader::new("Data")
+            .default_open(true)
+            .show(ui, |ui| self.open_panel.show(ui, &fields))
+            .body_returned
+            .unwrap_or(false);
+        if open {
+            self.open_from_panel();
+        }
+        let info = PanelInfo {
+            data_range: self.data_range,
+            exposure: self.exposure,
+        };
+        match &mut self.data {
+            Some(d) => panels::controls(ui, &mut d.state, &info),
+            None => Vec::new(),
         }
     }
 }
@@ -315,27 +584,40 @@ impl ViewerApp {
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        self.replies(&ctx);
+        let due = self
+            .data
+            .as_mut()
+            .and_then(|d| d.playback.tick(Instant::now()));
+        if let Some(i) = due {
+            // `tick` stepped already; the data follow.
+            self.pick_output(|p, t| {
+                p.go_to(i, t);
+                true
+            });
+        }
         self.keys(&ctx);
         egui::Panel::bottom("status").show(ui, |ui| self.status(ui));
-        let info = PanelInfo {
-            data_range: self.frames.data_range(self.state.scene()),
-            exposure: self.frames.exposure,
-        };
         let actions = egui::Panel::left("controls")
             .default_size(270.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
-                    .show(ui, |ui| panels::controls(ui, &mut self.state, &info))
+                    .show(ui, |ui| self.side_panel(ui))
                     .inner
             })
             .inner;
         for a in actions {
             self.act(a);
         }
+        if self
+            .data
+            .as_ref()
+            .is_some_and(|d| d.series.outputs().len() > 1)
+        {
+            egui::Panel::top("series").show(ui, |ui| self.series_bar(ui));
+        }
         egui::CentralPanel::default().show(ui, |ui| self.picture(ui));
         self.help_window(&ctx);
-        if let Some(wait) = self.progressive.wake_in(Instant::now()) {
-            ctx.request_repaint_after(wait);
-        }
+        self.schedule(&ctx);
     }
 }

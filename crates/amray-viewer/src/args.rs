@@ -1,25 +1,31 @@
-//! The command line of `amray view`: which data to open, on which backend, where
-//! screenshots and saved scenes go, and the window's starting size.
+//! The command line of `amray view`: which data to open (one dataset, or the outputs of
+//! a time series), which field, on which backend, where screenshots and saved scenes
+//! go, and the window's starting size.
 
 use std::path::PathBuf;
 
-use amray::scene::DataSource;
 use amray_gpu::Backend;
 use clap::Args;
+
+use crate::open::OpenRequest;
 
 /// Open a dataset in an interactive window.
 #[derive(Args, Debug, Clone)]
 pub struct ViewArgs {
     /// A dataset on disk: an AMReX plotfile directory, or an Enzo parameter file (or
-    /// its DDxxxx directory).
+    /// its DDxxxx directory). Several paths, or a quoted pattern (`'out/plt*'`), open
+    /// a time series, in time order, with a slider and play (Space).
     #[arg(required_unless_present = "synth", conflicts_with = "synth")]
-    pub path: Option<PathBuf>,
+    pub paths: Vec<PathBuf>,
     /// A built-in synthetic "first star" dataset: data1 (32³ root), data2 (64³), data3 (128³), data4 (256³).
     #[arg(long, value_name = "PRESET")]
     pub synth: Option<String>,
     /// Random seed of the synthetic dataset (its preset's default when absent).
     #[arg(long, requires = "synth")]
     pub seed: Option<u64>,
+    /// The field to show (the dataset's default when absent).
+    #[arg(long, value_name = "NAME")]
+    pub field: Option<String>,
     /// Renderer: the GPU on the window's device, the CPU, or auto (the GPU when it
     /// works, else the CPU; the status bar says which and why).
     #[arg(long, default_value = "auto", value_parser = parse_backend)]
@@ -54,17 +60,14 @@ fn parse_size(s: &str) -> Result<[u32; 2], String> {
 }
 
 impl ViewArgs {
-    /// The data source the arguments name.
-    pub fn source(&self) -> DataSource {
-        match (&self.path, &self.synth) {
-            (Some(p), _) => DataSource::path(p.clone()),
-            (None, Some(s)) => DataSource::synth(s, self.seed),
-            // clap requires one of them; `open` refuses a source naming neither.
-            (None, None) => DataSource {
-                path: None,
-                synth: None,
-                seed: None,
-            },
+    /// What the arguments ask to open.
+    pub fn request(&self) -> OpenRequest {
+        OpenRequest {
+            paths: self.paths.clone(),
+            synth: self.synth.clone().map(|s| (s, self.seed)),
+            field: self.field.clone(),
+            size: self.window,
+            field_setting: "--field",
         }
     }
 }
@@ -72,6 +75,7 @@ impl ViewArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use amray::scene::DataSource;
     use clap::Parser;
 
     #[derive(Parser)]
@@ -89,11 +93,20 @@ mod tests {
         assert!(parse(&[]).is_err());
         assert!(parse(&["a.plt", "--synth", "data1"]).is_err());
         let a = parse(&["--synth", "data1", "--seed", "4"]).unwrap();
-        assert_eq!(a.source(), DataSource::synth("data1", Some(4)));
+        assert_eq!(
+            a.request().sources().unwrap(),
+            [DataSource::synth("data1", Some(4))]
+        );
         assert_eq!(a.backend, Backend::Auto);
-        let p = parse(&["plt00010", "--backend", "cpu"]).unwrap();
-        assert_eq!(p.source(), DataSource::path("plt00010"));
+        let p = parse(&["plt00010", "--backend", "cpu", "--field", "Density"]).unwrap();
+        assert_eq!(
+            p.request().sources().unwrap(),
+            [DataSource::path("plt00010")]
+        );
         assert_eq!(p.backend, Backend::Cpu);
+        assert_eq!(p.request().field.as_deref(), Some("Density"));
+        let s = parse(&["plt00010", "plt00020"]).unwrap();
+        assert_eq!(s.request().sources().unwrap().len(), 2, "a series");
     }
 
     #[test]

@@ -1,9 +1,13 @@
-//! Turning the scene into the picture in the window: the GPU renderer drawing into a
-//! texture registered with egui, on the window's own device (no copy through the CPU),
-//! or the CPU renderer's image uploaded into an egui texture where no adapter works or
-//! the CPU was asked for. It keeps the renderer of the scene's field (rebuilt when the
-//! field changes), the transfer function compiled for it, and the exposure the last
-//! full-quality frame was shown with.
+//! Turning the scene into a frame, on the render thread (`jobs`): the GPU renderer
+//! drawing into a texture registered with egui, on the window's own device (no copy
+//! through the CPU), or the CPU renderer's image tone mapped into RGB bytes for the
+//! window to upload, where no adapter works or the CPU was asked for. It keeps the
+//! renderer of the scene's field (rebuilt when the field or the data change), the
+//! transfer function compiled for it, and the exposure the last full-quality frame was
+//! shown with. GPU textures pass between the threads by value (`TexturePool`), so a
+//! frame is never drawn into the texture on screen.
+
+use std::sync::{Arc, Mutex, PoisonError};
 
 use amray::image::{Exposure, ToneMap, to_rgb8};
 use amray::optics::{Optics, TransferFunction, ValueSpace};
@@ -21,35 +25,51 @@ use crate::texture::display_texture;
 /// than this fraction has the frame drawn again with it.
 const EXPOSURE_TOLERANCE: f32 = 0.01;
 
-/// The picture on screen and how it was made.
-pub struct Shown {
-    /// The texture egui draws.
-    pub texture: egui::TextureId,
-    /// The frame's size in pixels (a reduced frame is stretched over the view).
+/// A texture on the window's device that the GPU renderer writes. It belongs to one
+/// thread at a time: the worker's pool, the worker drawing into it, or the window
+/// showing it, so that the window never shows a texture a frame is being drawn into.
+pub struct GpuTexture {
+    texture: wgpu::Texture,
+    /// The id egui draws it by.
+    pub id: egui::TextureId,
+    size: [u32; 2],
+}
+
+/// The textures no one shows or draws into: the window gives a texture back when it
+/// shows a newer one.
+pub type TexturePool = Arc<Mutex<Vec<GpuTexture>>>;
+
+/// A frame's pixels: RGB bytes for egui to upload (CPU), or the texture the GPU drew.
+pub enum Picture {
+    /// Tone mapped on the worker; the window uploads it.
+    Cpu(egui::ColorImage),
+    /// On the window's device, ready to show.
+    Gpu(GpuTexture),
+}
+
+/// A frame drawn.
+pub struct Drawn {
+    /// Its pixels.
+    pub picture: Picture,
+    /// Its size in pixels (a reduced frame is stretched over the view).
     pub size: [u32; 2],
     /// Its quality.
     pub quality: Quality,
-}
-
-/// A texture on the window's device that the GPU renderer writes.
-struct GpuTexture {
-    texture: wgpu::Texture,
-    id: egui::TextureId,
-    size: [u32; 2],
+    /// The exposure moved enough since the frame was drawn (on the GPU, where it is
+    /// measured after the frame) that it should be drawn again.
+    pub again: bool,
 }
 
 /// Where frames go: the GPU path keeps the window's render state for its textures.
 enum Output {
     Gpu {
         state: RenderState,
-        textures: Vec<GpuTexture>,
+        pool: TexturePool,
     },
-    Cpu {
-        texture: Option<egui::TextureHandle>,
-    },
+    Cpu,
 }
 
-/// The viewer's renderer.
+/// The viewer's renderer, used on the render thread.
 pub struct Frames {
     renderer: Renderer,
     choice: BackendChoice,
@@ -106,22 +126,18 @@ fn make_renderer(
 }
 
 impl Frames {
-    /// The renderer of `field` of `h` that `backend` asks for, on the window's device
-    /// (`state`) when it runs on the GPU.
+    /// The renderer over `cpu` that `backend` asks for, on the window's device
+    /// (`state`, its textures taken from `pool`) when it runs on the GPU.
     pub fn new(
         backend: Backend,
         state: Option<&RenderState>,
-        h: &Hierarchy,
-        field: &str,
+        pool: TexturePool,
+        cpu: CpuRenderer,
     ) -> anyhow::Result<Frames> {
-        let cpu = CpuRenderer::new(h, field)?;
         let (renderer, choice, gpu) = make_renderer(backend, state, cpu)?;
         let output = match gpu {
-            Some(state) => Output::Gpu {
-                state,
-                textures: Vec::new(),
-            },
-            None => Output::Cpu { texture: None },
+            Some(state) => Output::Gpu { state, pool },
+            None => Output::Cpu,
         };
         Ok(Frames {
             renderer,
@@ -130,11 +146,6 @@ impl Frames {
             optics: None,
             exposure: 1.0,
         })
-    }
-
-    /// The data shown.
-    pub fn hierarchy(&self) -> &Hierarchy {
-        self.renderer.cpu().hierarchy()
     }
 
     /// Which backend runs, and why.
@@ -149,7 +160,12 @@ impl Frames {
 
     /// Build the renderer for `field` again, on the same backend.
     pub fn set_field(&mut self, h: &Hierarchy, field: &str) -> anyhow::Result<()> {
-        let cpu = CpuRenderer::new(h, field)?;
+        self.set_renderer(CpuRenderer::new(h, field)?)
+    }
+
+    /// Render with `cpu` (other data, or another field) from now on, on the same
+    /// backend (on the GPU, its bricks uploaded again).
+    pub fn set_renderer(&mut self, cpu: CpuRenderer) -> anyhow::Result<()> {
         self.renderer = match &self.output {
             Output::Gpu { state, .. } => {
                 let ctx = GpuContext::from_device(
@@ -160,7 +176,7 @@ impl Frames {
                 let g = GpuRenderer::with_options(ctx, cpu, GpuOptions::default())?;
                 Renderer::Gpu(Box::new(g))
             }
-            Output::Cpu { .. } => Renderer::Cpu(Box::new(cpu)),
+            Output::Cpu => Renderer::Cpu(Box::new(cpu)),
         };
         self.optics = None;
         Ok(())
@@ -195,11 +211,10 @@ impl Frames {
     /// measured after the frame is drawn).
     pub fn render(
         &mut self,
-        ctx: &egui::Context,
         scene: &Scene,
         quality: Quality,
         auto_exposure: bool,
-    ) -> anyhow::Result<(Shown, bool)> {
+    ) -> anyhow::Result<Drawn> {
         if self.field() != scene.field {
             let h = self.renderer.cpu().hierarchy().clone();
             self.set_field(&h, &scene.field)?;
@@ -216,22 +231,31 @@ impl Frames {
         };
         let size = [w, h];
         match (&mut self.renderer, &mut self.output) {
-            (Renderer::Gpu(g), Output::Gpu { state, textures }) => {
-                let slot = gpu_texture(state, textures, quality, size);
+            (Renderer::Gpu(g), Output::Gpu { state, pool }) => {
                 let frame = g.prepare(&scene.camera, w, h, &optics, &scene.render)?;
+                let slot = take_texture(state, pool, size);
                 let device = &state.device;
                 let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("amray view frame"),
                 });
                 let target = Target::Texture {
-                    texture: &textures[slot].texture,
+                    texture: &slot.texture,
                     tone,
                 };
-                g.encode(&frame, &mut enc, target)?;
+                if let Err(e) = g.encode(&frame, &mut enc, target) {
+                    give_back(pool, slot);
+                    return Err(e.into());
+                }
                 state.queue.submit([enc.finish()]);
                 let again = if measure {
                     // Reading the frame back waits for it too.
-                    let (image, _) = g.read_back(&frame)?;
+                    let (image, _) = match g.read_back(&frame) {
+                        Ok(r) => r,
+                        Err(e) => {
+                            give_back(pool, slot);
+                            return Err(e.into());
+                        }
+                    };
                     let e = Exposure::Auto.resolve(&image);
                     let again = (e / self.exposure - 1.0).abs() > EXPOSURE_TOLERANCE;
                     self.exposure = e;
@@ -241,14 +265,14 @@ impl Frames {
                     let _ = device.poll(wgpu::PollType::wait_indefinitely());
                     false
                 };
-                let shown = Shown {
-                    texture: textures[slot].id,
+                Ok(Drawn {
+                    picture: Picture::Gpu(slot),
                     size,
                     quality,
-                };
-                Ok((shown, again))
+                    again,
+                })
             }
-            (renderer, Output::Cpu { texture }) => {
+            (renderer, Output::Cpu) => {
                 let (image, _) = renderer.render(&scene.camera, w, h, &optics, &scene.render)?;
                 if measure {
                     self.exposure = Exposure::Auto.resolve(&image);
@@ -257,15 +281,16 @@ impl Frames {
                     exposure: self.exposure,
                     ..tone
                 };
-                let id = upload(ctx, texture, &image, &tone);
-                Ok((
-                    Shown {
-                        texture: id,
-                        size,
-                        quality,
-                    },
-                    false,
-                ))
+                let pixels = egui::ColorImage::from_rgb(
+                    [image.width() as usize, image.height() as usize],
+                    &to_rgb8(&image, &tone),
+                );
+                Ok(Drawn {
+                    picture: Picture::Cpu(pixels),
+                    size,
+                    quality,
+                    again: false,
+                })
             }
             // The GPU output is made only for the GPU ray caster, and the viewer makes no
             // slice renderer; an error rather than a panic should that change.
@@ -293,23 +318,22 @@ impl Frames {
     }
 }
 
-/// The index of the texture for frames of `quality`, (re)made at `size` and registered
-/// with egui: one per quality, so that a reduced frame never resizes the full one's.
-fn gpu_texture(
-    state: &RenderState,
-    textures: &mut Vec<GpuTexture>,
-    quality: Quality,
-    size: [u32; 2],
-) -> usize {
-    let slot = usize::from(quality == Quality::Full);
-    while textures.len() <= slot {
-        textures.push(new_texture(state, [1, 1], None));
+/// A texture of `size` for the next frame: a free one of that size, else a free one
+/// made again at that size, else a new one registered with egui. At most a few exist:
+/// the one shown, the one being drawn, and those of frames on their way.
+fn take_texture(state: &RenderState, pool: &TexturePool, size: [u32; 2]) -> GpuTexture {
+    let mut free = pool.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some(i) = free.iter().position(|t| t.size == size) {
+        return free.swap_remove(i);
     }
-    if textures[slot].size != size {
-        let old = textures[slot].id;
-        textures[slot] = new_texture(state, size, Some(old));
-    }
-    slot
+    let reuse = free.pop().map(|t| t.id);
+    drop(free);
+    new_texture(state, size, reuse)
+}
+
+/// Return `t` to the free textures.
+fn give_back(pool: &TexturePool, t: GpuTexture) {
+    pool.lock().unwrap_or_else(PoisonError::into_inner).push(t);
 }
 
 fn new_texture(state: &RenderState, size: [u32; 2], reuse: Option<egui::TextureId>) -> GpuTexture {
@@ -329,21 +353,4 @@ fn new_texture(state: &RenderState, size: [u32; 2], reuse: Option<egui::TextureI
         None => renderer.register_native_texture(&state.device, &view, wgpu::FilterMode::Linear),
     };
     GpuTexture { texture, id, size }
-}
-
-/// Upload a CPU frame into the egui texture (made on first use).
-fn upload(
-    ctx: &egui::Context,
-    texture: &mut Option<egui::TextureHandle>,
-    image: &Image,
-    tone: &ToneMap,
-) -> egui::TextureId {
-    let size = [image.width() as usize, image.height() as usize];
-    let pixels = egui::ColorImage::from_rgb(size, &to_rgb8(image, tone));
-    let options = egui::TextureOptions::LINEAR;
-    match texture {
-        Some(t) => t.set(pixels, options),
-        None => *texture = Some(ctx.load_texture("amray view", pixels, options)),
-    }
-    texture.as_ref().map(|t| t.id()).expect("set above")
 }

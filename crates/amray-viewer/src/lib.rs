@@ -1,17 +1,23 @@
 //! amray-viewer: the interactive window behind `amray view` (issue 16; docs/design.md
-//! §10, front ends over one library). It parses its arguments, opens the data with
-//! [`amray::DataSource::open`], starts from [`amray::Scene::for_dataset`], and shows
-//! the GPU renderer's frames drawn into a texture on the window's own wgpu device
-//! (`amray_gpu::GpuContext::from_device`), or the CPU renderer's where no adapter
-//! works; every rule and default is the library's.
+//! §10, front ends over one library). It parses its arguments, opens one dataset or a
+//! time series ([`open`], over `amray::Series`), starts from
+//! [`amray::Scene::for_dataset`], and shows the GPU renderer's frames drawn into a
+//! texture on the window's own wgpu device (`amray_gpu::GpuContext::from_device`), or
+//! the CPU renderer's where no adapter works, rendered on a thread of their own
+//! ([`worker`]) so that the window never waits; every rule and default is the
+//! library's, and every failure a message in the window.
 //!
 //! - [`camera_control`]: orbit, pan, zoom, axis views and lens switches, in plain Rust.
 //! - [`state`]: [`ViewerState`], the scene rendered (always one [`amray::Scene::check`]
 //!   accepts) and the draft the panels edit.
 //! - [`progressive`]: reduced frames while moving, the full frame once still.
-//! - `frames`: the renderer and the textures egui shows; `app` and `panels`: the
-//!   window; `shortcuts`, `saves` (screenshots and scene files), `clock` (the fps
-//!   readout); [`texture`]: the texture frames are drawn into.
+//! - [`series`]: the output shown and playing through a series.
+//! - [`worker`]: the job thread; `jobs`: what it does (data, frames, screenshots);
+//!   `frames`: the renderer and the textures it draws; `display`: the texture on
+//!   screen.
+//! - `app`, `panels` and `open_panel`: the window; `shortcuts`, `saves` (screenshots
+//!   and scene files), `clock` (the fps readout); [`texture`]: the texture frames are
+//!   drawn into.
 
 #![deny(missing_docs)]
 
@@ -19,14 +25,21 @@ mod app;
 mod args;
 pub mod camera_control;
 mod clock;
+mod display;
 mod frames;
+mod jobs;
+pub mod open;
+mod open_panel;
 pub mod outlines;
 mod panels;
+mod picture;
 pub mod progressive;
 mod saves;
+pub mod series;
 pub mod shortcuts;
 pub mod state;
 pub mod texture;
+pub mod worker;
 
 use std::sync::Arc;
 
@@ -65,16 +78,27 @@ fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static>
     }
 }
 
-/// Open the data `args` name and show them in a window until it is closed.
+/// Whether a display server is named: without one, eframe cannot open a window.
+fn has_display() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|d| !d.is_empty()))
+}
+
+/// Open the data `args` name and show them in a window until it is closed. Data that
+/// cannot be opened are a message in the window, which can open others; no display is
+/// an error here.
 pub fn run(args: ViewArgs) -> anyhow::Result<()> {
-    let source = args.source();
-    let ds = source.open()?;
-    let h = ds.hierarchy;
+    anyhow::ensure!(
+        has_display(),
+        "amray view needs a display: neither DISPLAY nor WAYLAND_DISPLAY is set"
+    );
     std::fs::create_dir_all(&args.out_dir)
         .with_context(|| format!("creating {}", args.out_dir.display()))?;
-    let title = format!("amray view: {}", h.origin());
+    let request = args.request();
+    let opened = open::open(&request);
+    let title = app::title(opened.as_ref().ok());
     let [w, height] = args.window;
-    let state = ViewerState::new(h, source, w, height);
     let options = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
             .with_title(title.clone())
@@ -94,7 +118,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
         &title,
         options,
         Box::new(move |cc| {
-            let app = app::ViewerApp::new(cc, state, backend, out_dir)?;
+            let app = app::ViewerApp::new(cc, request, opened, backend, out_dir)?;
             Ok(Box::new(app))
         }),
     )

@@ -23,6 +23,12 @@ pub enum Action {
     ToggleAutoExposure,
     /// Show or hide the patch boxes coloured by level.
     ToggleBoxes,
+    /// Play or pause a time series.
+    TogglePlay,
+    /// Show the next output of a time series.
+    NextOutput,
+    /// Show the previous output of a time series.
+    PreviousOutput,
 }
 
 /// A key, with Ctrl or not.
@@ -42,7 +48,7 @@ const fn plain(key: Key) -> Chord {
 }
 
 /// Every shortcut: the chord, its label in the help panel, and what it does.
-pub const SHORTCUTS: [(Chord, &str, Action); 11] = [
+pub const SHORTCUTS: [(Chord, &str, Action); 14] = [
     (plain(Key::F1), "F1 or ?", Action::Help),
     (plain(Key::R), "R", Action::Reset),
     (plain(Key::X), "X", Action::AxisView(Axis::X)),
@@ -51,6 +57,9 @@ pub const SHORTCUTS: [(Chord, &str, Action); 11] = [
     (plain(Key::O), "O", Action::ToggleLens),
     (plain(Key::E), "E", Action::ToggleAutoExposure),
     (plain(Key::B), "B", Action::ToggleBoxes),
+    (plain(Key::Space), "Space", Action::TogglePlay),
+    (plain(Key::ArrowRight), "→", Action::NextOutput),
+    (plain(Key::ArrowLeft), "←", Action::PreviousOutput),
     (plain(Key::S), "S", Action::Screenshot),
     (
         Chord {
@@ -84,6 +93,9 @@ impl Action {
             Action::SaveScene => "save the scene (TOML for amray render --scene)",
             Action::ToggleAutoExposure => "auto / fixed exposure",
             Action::ToggleBoxes => "patch boxes coloured by level, on / off",
+            Action::TogglePlay => "play / pause a time series",
+            Action::NextOutput => "next output of a time series",
+            Action::PreviousOutput => "previous output of a time series",
         }
     }
 }
@@ -120,6 +132,7 @@ mod tests {
         assert_eq!(action(Key::S, true), Some(Action::SaveScene));
         assert_eq!(action(Key::Questionmark, false), Some(Action::Help));
         assert_eq!(action(Key::Q, false), None);
+        assert_eq!(action(Key::Space, false), Some(Action::TogglePlay));
     }
 
     #[test]

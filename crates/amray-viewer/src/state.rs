@@ -174,6 +174,15 @@ impl ViewerState {
         }
     }
 
+    /// Show the scene over other data (another output of a time series): the camera,
+    /// the transfer function and every other value kept, the scene's data `data`.
+    pub fn set_data(&mut self, hierarchy: Hierarchy, data: DataSource) {
+        self.hierarchy = hierarchy;
+        self.scene.data = data.clone();
+        self.draft.data = data;
+        self.revision += 1;
+    }
+
     /// Set the camera (a drag, a key) from the scene's, through the checks.
     pub fn move_camera(&mut self, f: impl FnOnce(&Camera) -> Camera) -> bool {
         let camera = f(&self.scene.camera);

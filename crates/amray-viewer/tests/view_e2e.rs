@@ -3,6 +3,9 @@
 //! another screenshot, which must be lit and differ from the first, then the scene saved
 //! (Ctrl+S), which `amray render --scene` must turn into the second screenshot again.
 //!
+//! A second case starts the viewer on a missing path: the window opens anyway with the
+//! library's message (printed as `error: ...`), stays up, and exits when killed.
+//!
 //! Every wait is bounded and the processes started here are ended by their ids (when
 //! the test ends, fails or panics). Skipped with a note when Xvfb, xdotool or the
 //! `amray` binary (built by `cargo build --release -p amray-cli`, or named by
@@ -131,18 +134,34 @@ fn free_display() -> u32 {
         .expect("a free X display number")
 }
 
-#[test]
-fn drag_screenshot_and_saved_scene_under_xvfb() {
+/// A virtual X server on a free display, with an `XDG_RUNTIME_DIR` for the viewer
+/// under `dir`; `None` (skipped) when Xvfb, xdotool or the `amray` binary are missing.
+struct Screen {
+    amray: PathBuf,
+    display: String,
+    runtime: PathBuf,
+    _xvfb: Started,
+    /// The tests pick free display numbers: one at a time (dropped after Xvfb ends).
+    _serial: std::sync::MutexGuard<'static, ()>,
+}
+
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn screen(dir: &Path) -> Option<Screen> {
+    let serial = SERIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     for tool in ["Xvfb", "xdotool"] {
         if !on_path(tool) {
-            return skip(&format!("{tool} is not installed"));
+            skip(&format!("{tool} is not installed"));
+            return None;
         }
     }
     let Some(amray) = amray_bin() else {
-        return skip("the amray binary is not built (cargo build --release -p amray-cli)");
+        skip("the amray binary is not built (cargo build --release -p amray-cli)");
+        return None;
     };
-    let dir = tempfile::tempdir().unwrap();
-    let runtime = dir.path().join("xdg");
+    let runtime = dir.join("xdg");
     std::fs::create_dir(&runtime).unwrap();
     {
         use std::os::unix::fs::PermissionsExt;
@@ -150,7 +169,7 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
     }
     let n = free_display();
     let display = format!(":{n}");
-    let _xvfb = Started(
+    let xvfb = Started(
         Command::new("Xvfb")
             .args([
                 display.as_str(),
@@ -171,21 +190,23 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
         assert!(Instant::now() < end, "Xvfb made no socket within 15 s");
         std::thread::sleep(Duration::from_millis(100));
     }
+    Some(Screen {
+        _serial: serial,
+        amray,
+        display,
+        runtime,
+        _xvfb: xvfb,
+    })
+}
 
-    let out = dir.path().join("out");
-    let mut viewer = Command::new(&amray);
+/// `amray view ARGS` on `screen`: the process and its stdout's lines.
+fn start_viewer(screen: &Screen, args: &[&std::ffi::OsStr]) -> (Started, Receiver<String>) {
+    let mut viewer = Command::new(&screen.amray);
     viewer
-        .args([
-            "view",
-            "--synth",
-            "data1",
-            "--window",
-            "800x600",
-            "--out-dir",
-        ])
-        .arg(&out)
-        .env("DISPLAY", &display)
-        .env("XDG_RUNTIME_DIR", &runtime)
+        .arg("view")
+        .args(args)
+        .env("DISPLAY", &screen.display)
+        .env("XDG_RUNTIME_DIR", &screen.runtime)
         .env("WGPU_BACKEND", "vulkan")
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit());
@@ -204,6 +225,65 @@ fn drag_screenshot_and_saved_scene_under_xvfb() {
             }
         }
     });
+    (child, lines)
+}
+
+#[test]
+fn a_missing_path_is_a_message_in_a_window_that_stays_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(screen) = screen(dir.path()) else {
+        return;
+    };
+    let missing = dir.path().join("no_such_plotfile");
+    let (mut child, lines) = start_viewer(
+        &screen,
+        &[
+            "--out-dir".as_ref(),
+            dir.path().as_os_str(),
+            missing.as_os_str(),
+        ],
+    );
+    // The window opens with the library's message, printed for scripts as well.
+    let Some(error) = next_line(&lines, "error: ", Duration::from_secs(120)) else {
+        return skip("amray view exited before it opened a window (see its stderr)");
+    };
+    assert!(error.contains("no_such_plotfile"), "{error}");
+    // Still up a while later: the message is no crash.
+    std::thread::sleep(Duration::from_secs(3));
+    assert!(
+        child.0.try_wait().unwrap().is_none(),
+        "the viewer exited after showing the error"
+    );
+    let _ = Command::new("kill").arg(child.0.id().to_string()).status();
+    let end = Instant::now() + Duration::from_secs(10);
+    while child.0.try_wait().unwrap().is_none() {
+        assert!(
+            Instant::now() < end,
+            "the viewer did not exit within 10 s of SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn drag_screenshot_and_saved_scene_under_xvfb() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(screen) = screen(dir.path()) else {
+        return;
+    };
+    let (amray, display) = (screen.amray.clone(), screen.display.clone());
+    let out = dir.path().join("out");
+    let (child, lines) = start_viewer(
+        &screen,
+        &[
+            "--synth".as_ref(),
+            "data1".as_ref(),
+            "--window".as_ref(),
+            "800x600".as_ref(),
+            "--out-dir".as_ref(),
+            out.as_os_str(),
+        ],
+    );
     // The backend line comes first: `backend gpu: ...` or `backend cpu: ...`.
     // A viewer that exits first found no window device (no Vulkan, no display).
     let Some(backend) = next_line(&lines, "backend ", Duration::from_secs(120)) else {
