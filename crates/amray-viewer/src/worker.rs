@@ -195,6 +195,8 @@ mod tests {
             go.send(()).unwrap();
         }
         assert_eq!(results_within(&w, 4), vec![1, 10, 11, 3]);
+        let rest: Vec<u32> = started.try_iter().collect();
+        assert_eq!(rest, [10, 11, 3], "2 was superseded by 3 before it started");
     }
 
     #[test]
