@@ -219,6 +219,13 @@ impl ViewerApp {
             return;
         }
         let out = &d.series.outputs()[d.playback.index()];
+        // For scripts and tests, as the other lines printed.
+        println!(
+            "output {} of {}: {}",
+            d.playback.index() + 1,
+            d.playback.outputs(),
+            out.label()
+        );
         d.state
             .set_data(out.dataset.hierarchy.clone(), out.source.clone());
         self.revision = d.state.revision();
@@ -450,7 +457,8 @@ impl ViewerApp {
         );
         let label = d.series.outputs()[index].label();
         let mut actions = Vec::new();
-        let mut pick = index;
+        // Numbered from 1, as the label "of N" counts.
+        let mut pick = index + 1;
         ui.horizontal(|ui| {
             let play = ui.button(if playing { "Pause" } else { "Play" });
             if play.clicked() {
@@ -458,11 +466,11 @@ impl ViewerApp {
                 play.surrender_focus();
                 actions.push(Action::TogglePlay);
             }
-            ui.add(egui::Slider::new(&mut pick, 0..=len - 1).text(format!("of {len}")));
+            ui.add(egui::Slider::new(&mut pick, 1..=len).text(format!("of {len}")));
             ui.label(label);
         });
-        if pick != index {
-            self.pick_output(|p, t| p.go_to(pick, t));
+        if pick != index + 1 {
+            self.pick_output(|p, t| p.go_to(pick - 1, t));
         }
         for a in actions {
             self.act(a);

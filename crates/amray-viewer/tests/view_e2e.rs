@@ -23,6 +23,9 @@ struct Started(Child);
 
 impl Drop for Started {
     fn drop(&mut self) {
+        if let Ok(Some(_)) = self.0.try_wait() {
+            return;
+        }
         let _ = Command::new("kill").arg(self.0.id().to_string()).status();
         let end = Instant::now() + Duration::from_secs(5);
         while Instant::now() < end {
