@@ -2,13 +2,17 @@
 //! pixels per frame, as a drag does, at reduced and at full resolution of a view of the
 //! default window's size, on the CPU (render, tone map, the RGB bytes egui uploads) and
 //! on the GPU (`prepare`, `encode` into an `Rgba8Unorm` texture, submit, wait), the
-//! window's two paths.
+//! window's two paths; and the CPU frames again through the viewer's render thread
+//! (`amray_viewer::worker`), whose hop the window adds.
 //!
 //! `cargo run --release -p amray-viewer --example frame_times -- [PRESET] [WIDTH HEIGHT] [FRAMES]`
 
+use std::sync::Arc;
+use std::sync::mpsc::channel;
 use std::time::Instant;
 
 use amray::Scene;
+use amray::camera::Camera;
 use amray::image::{ToneMap, to_rgb8};
 use amray::render::CpuRenderer;
 use amray::scene::DataSource;
@@ -16,6 +20,7 @@ use amray_gpu::{GpuContext, GpuRenderer, Target};
 use amray_viewer::camera_control;
 use amray_viewer::progressive::Quality;
 use amray_viewer::texture::display_texture;
+use amray_viewer::worker::Worker;
 use eframe::wgpu;
 
 /// The median of `v` (sorted in place).
@@ -60,6 +65,51 @@ fn main() -> anyhow::Result<()> {
         cpu_full * 1e3,
         cpu_full / cpu_reduced
     );
+
+    // The same frames through the viewer's render thread: the request, the render and
+    // the reply with its wake-up, as the window gets them.
+    let cpu = Arc::new(cpu);
+    let (thread_reduced, thread_full) = {
+        let (theirs, optics, render) = (Arc::clone(&cpu), optics.clone(), scene.render.clone());
+        let (woke, wake) = channel();
+        let worker = Worker::spawn(
+            "frame_times",
+            move |(camera, w, hh): (Camera, u32, u32)| {
+                let (image, _) = theirs.render(&camera, w, hh, &optics, &render).ok()?;
+                Some(to_rgb8(&image, &tone))
+            },
+            move || {
+                let _ = woke.send(());
+            },
+        )?;
+        let thread_times = |quality: Quality| -> anyhow::Result<f64> {
+            let (w, hh) = quality.size(width, height);
+            let mut camera = scene.camera;
+            let mut t = Vec::new();
+            for _ in 0..frames {
+                camera = camera_control::orbit(&camera, 4.0, 1.0);
+                let start = Instant::now();
+                worker.latest((camera, w, hh));
+                wake.recv()?;
+                anyhow::ensure!(!worker.results().is_empty(), "the frame failed");
+                t.push(start.elapsed().as_secs_f64());
+            }
+            Ok(median(&mut t))
+        };
+        (
+            thread_times(Quality::Reduced)?,
+            thread_times(Quality::Full)?,
+        )
+    };
+    println!(
+        "cpu through the render thread: reduced {:.1} ms, full {:.1} ms ({:.3} and {:.3} of the direct times)",
+        thread_reduced * 1e3,
+        thread_full * 1e3,
+        thread_reduced / cpu_reduced,
+        thread_full / cpu_full
+    );
+    let cpu = Arc::try_unwrap(cpu)
+        .map_err(|_| anyhow::anyhow!("the render thread still holds the renderer"))?;
 
     let ctx = match GpuContext::new() {
         Ok(ctx) => ctx,
