@@ -70,7 +70,7 @@ fn main() -> anyhow::Result<()> {
     // the reply with its wake-up, as the window gets them.
     let cpu = Arc::new(cpu);
     let (thread_reduced, thread_full) = {
-        let (theirs, optics, render) = (Arc::clone(&cpu), optics.clone(), scene.render.clone());
+        let (theirs, optics, render) = (Arc::clone(&cpu), optics.clone(), scene.render);
         let (woke, wake) = channel();
         let worker = Worker::spawn(
             "frame_times",

@@ -145,6 +145,16 @@ mod tests {
     }
 
     #[test]
+    fn a_series_whose_outputs_disagree_is_the_library_s_message() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../amray/tests/data");
+        let enzo = enzo_series().join("DD0000/DD0000");
+        let plotfile = data.join("two_level_f64");
+        let e = open(&request(vec![enzo, plotfile])).err().unwrap();
+        // The first output's default field is missing from the other one.
+        assert!(e.contains("two_level_f64") && e.contains("no field"), "{e}");
+    }
+
+    #[test]
     fn the_enzo_series_opens_in_time_order_with_its_range_fixed() {
         let pattern = enzo_series().join("DD*/DD*");
         let o = open(&request(vec![pattern])).unwrap();
