@@ -2,7 +2,7 @@
 //! [`Playback`]) and the render thread. Each egui pass collects the render thread's
 //! replies (frames, screenshots, renderers ready) without waiting, advances a playing
 //! series, reads the keys and the mouse, draws the panels, commits their edits through
-//! the library's checks, asks for a frame when [`Progressive`] says one is due (the
+//! the library's checks, asks for a frame when [`Requests`] says one is due (the
 //! newest request replaces one not yet started), and paints the last frame that
 //! arrived. Data that cannot be opened leave the window up with the library's message
 //! and the Data section to open others. Nothing here decides a rule or a default:
@@ -23,7 +23,8 @@ use crate::open::{self, OpenRequest, Opened};
 use crate::open_panel::OpenPanel;
 use crate::panels::{self, PanelInfo};
 use crate::picture;
-use crate::progressive::{Progressive, Quality};
+use crate::progressive::Quality;
+use crate::requests::Requests;
 use crate::saves;
 use crate::series::Playback;
 use crate::shortcuts::{self, Action};
@@ -68,15 +69,11 @@ pub struct ViewerApp {
     choice: Option<BackendChoice>,
     /// Counts the data given to the render thread.
     data_id: u64,
-    /// Counts the changes of what the picture should show; a frame is current when its
-    /// key is this one.
-    key: u64,
-    /// The frame asked for and not yet arrived.
-    requested: Option<(u64, Quality)>,
+    /// The frames asked for, and whether one that arrives is current.
+    requests: Requests,
     /// The exposure of the last frame, and the range of its field.
     exposure: f32,
     data_range: Option<[f64; 2]>,
-    progressive: Progressive,
     clock: FrameClock,
     out_dir: PathBuf,
     help: bool,
@@ -124,11 +121,9 @@ impl ViewerApp {
             size: request.size,
             choice: None,
             data_id: 0,
-            key: 0,
-            requested: None,
+            requests: Requests::new(),
             exposure: 1.0,
             data_range: None,
-            progressive: Progressive::new(),
             clock: FrameClock::default(),
             out_dir,
             help: false,
@@ -189,8 +184,7 @@ impl ViewerApp {
 
     /// What the picture shows is out of date.
     fn stale(&mut self) {
-        self.key += 1;
-        self.progressive.changed(Instant::now());
+        self.requests.stale(Instant::now());
     }
 
     /// Open what the Data section names, in place of the data shown.
@@ -333,7 +327,6 @@ impl ViewerApp {
     /// A frame arrived: shown even when stale (the newer one is on its way), counted as
     /// drawn when current.
     fn frame(&mut self, ctx: &egui::Context, key: u64, result: Result<jobs::FrameOut, String>) {
-        let current = key == self.key;
         match result {
             Ok(out) => {
                 let (quality, again) = (out.drawn.quality, out.drawn.again);
@@ -341,45 +334,34 @@ impl ViewerApp {
                 self.exposure = out.exposure;
                 self.data_range = out.data_range.or(self.data_range);
                 self.clock.record(quality, out.seconds, Instant::now());
-                if current {
-                    // A new exposure measured after a GPU frame: draw the full frame again.
-                    self.progressive
-                        .drawn(if again { Quality::Reduced } else { quality });
-                    if self.requested == Some((key, quality)) {
-                        self.requested = None;
-                    }
-                    if let (Quality::Full, false, Some(d)) = (quality, again, &mut self.data) {
-                        d.playback.drawn_full();
-                    }
+                let current = self.requests.arrived(key, quality, again);
+                if let (true, Quality::Full, false, Some(d)) =
+                    (current, quality, again, &mut self.data)
+                {
+                    d.playback.drawn_full();
                 }
             }
-            Err(e) if current => {
-                self.fail(e);
-                // Not again until something changes.
-                self.progressive.drawn(Quality::Full);
-                self.requested = None;
+            Err(e) => {
+                if self.requests.failed(key) {
+                    self.fail(e);
+                }
             }
-            Err(_) => {}
         }
     }
 
     /// Ask for the frame that is due, unless it was asked for already.
     fn request_frame(&mut self) {
         let Some(d) = &self.data else { return };
-        let Some(quality) = self.progressive.next(Instant::now()) else {
+        let Some((key, quality)) = self.requests.due(Instant::now()) else {
             return;
         };
-        if self.requested == Some((self.key, quality)) {
-            return;
-        }
         self.worker.latest(Job::Frame {
-            key: self.key,
+            key,
             data: self.data_id,
             scene: Box::new(d.state.scene().clone()),
             quality,
             auto_exposure: d.state.auto_exposure,
         });
-        self.requested = Some((self.key, quality));
     }
 
     /// Wake up when a frame or the next output becomes due; a frame asked for wakes the
@@ -387,14 +369,10 @@ impl ViewerApp {
     fn schedule(&self, ctx: &egui::Context) {
         let Some(d) = &self.data else { return };
         let now = Instant::now();
-        let waiting = self
-            .progressive
-            .next(now)
-            .is_some_and(|q| self.requested == Some((self.key, q)));
-        if !waiting && let Some(wait) = self.progressive.wake_in(now) {
-            ctx.request_repaint_after(wait);
-        }
-        if let Some(wait) = d.playback.wake_in(now) {
+        for wait in [self.requests.wake_in(now), d.playback.wake_in(now)]
+            .into_iter()
+            .flatten()
+        {
             ctx.request_repaint_after(wait);
         }
     }

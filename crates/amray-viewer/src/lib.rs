@@ -12,7 +12,8 @@
 //!   accepts) and the draft the panels edit.
 //! - [`progressive`]: reduced frames while moving, the full frame once still.
 //! - [`series`]: the output shown and playing through a series.
-//! - [`worker`]: the job thread; `jobs`: what it does (data, frames, screenshots);
+//! - [`worker`]: the job thread; `requests`: which frame to ask it for and whether
+//!   one that arrives is current; `jobs`: what it does (data, frames, screenshots);
 //!   `frames`: the renderer and the textures it draws; `display`: the texture on
 //!   screen.
 //! - `app`, `panels` and `open_panel`: the window; `shortcuts`, `saves` (screenshots
@@ -34,6 +35,7 @@ pub mod outlines;
 mod panels;
 mod picture;
 pub mod progressive;
+mod requests;
 mod saves;
 pub mod series;
 pub mod shortcuts;
