@@ -63,6 +63,9 @@ pub struct ViewerApp {
     display: Display,
     /// Why nothing is shown, when no data are.
     load_error: Option<String>,
+    /// What opening the data shown (or others since) said: kept until the next open,
+    /// unlike the scene's messages, which the next change of the scene clears.
+    open_note: Option<String>,
     open_panel: OpenPanel,
     /// The view's size asked for on the command line, for data opened later.
     size: [u32; 2],
@@ -110,6 +113,7 @@ impl ViewerApp {
             worker,
             display: Display::new(pool),
             load_error: None,
+            open_note: None,
             open_panel: OpenPanel {
                 path: request
                     .paths
@@ -142,7 +146,14 @@ impl ViewerApp {
     fn install(&mut self, opened: Result<Opened, String>) {
         let o = match opened {
             Ok(o) => o,
-            Err(e) => return self.fail(e),
+            Err(e) => {
+                println!("error: {e}");
+                match &self.data {
+                    Some(_) => self.open_note = Some(e),
+                    None => self.load_error = Some(e),
+                }
+                return;
+            }
         };
         self.ctx
             .send_viewport_cmd(egui::ViewportCommand::Title(title(Some(&o))));
@@ -155,9 +166,10 @@ impl ViewerApp {
             series: o.series,
             state: o.state,
         });
-        if let Some(e) = o.field_error {
-            self.fail(e);
+        if let Some(e) = &o.field_error {
+            println!("error: {e}");
         }
+        self.open_note = o.field_error;
         self.stale();
     }
 
@@ -420,6 +432,9 @@ impl ViewerApp {
                 ui.label(n);
             }
         });
+        if let Some(e) = &self.open_note {
+            ui.colored_label(ERROR, e);
+        }
         if let Some(e) = self.data.as_ref().and_then(|d| d.state.error()) {
             ui.colored_label(ERROR, e);
         }
