@@ -8,9 +8,11 @@
 //! Vertex-centred bricks hold the block's vertices; vertices on a coarse–fine interface
 //! (dangling nodes) take the coarser level's interpolated values.
 
+mod histogram;
 mod level_data;
 mod macrocell;
 
+pub use histogram::{Histogram, MAX_BINS};
 pub use level_data::LevelData;
 pub use macrocell::{MACRO_SHIFT, MacroGrid};
 

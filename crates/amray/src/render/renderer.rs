@@ -9,9 +9,9 @@ use std::sync::OnceLock;
 use super::classes::ClassCache;
 use super::cpu::{self, Classification, Volume};
 use super::{RenderOptions, RenderStats};
-use crate::brick::Bricks;
+use crate::brick::{Bricks, Histogram};
 use crate::camera::Camera;
-use crate::optics::{Optics, TransferFunction, ValueSpace};
+use crate::optics::{ColormapTf, Optics, Scale, TransferFunction, ValueSpace};
 use crate::partition::Partition;
 use crate::{Hierarchy, Image, Result};
 
@@ -93,6 +93,29 @@ impl CpuRenderer {
         }
         let _ = slot(space).set(linear.mapped(space));
         Ok(slot(space).get().expect("just set"))
+    }
+
+    /// The volume of `field` over a colormap's mapped value `t` in `bins` bins, for the
+    /// `scale` and `range` (the field's min and max when `None`) a colormap maps it with:
+    /// the samples of the bricks the renderer draws, each unrefined cell once
+    /// ([`Histogram::count`]). Needs only the field's linear bricks.
+    pub fn histogram(
+        &self,
+        field: &str,
+        scale: Scale,
+        range: Option<[f64; 2]>,
+        bins: usize,
+    ) -> Result<Histogram> {
+        let index = self.hierarchy.field_index(field)?;
+        let bricks = self.field_bricks(index, ValueSpace::Linear)?;
+        let tf = TransferFunction::Colormap(ColormapTf {
+            scale,
+            range,
+            ..ColormapTf::default()
+        });
+        // The mapping of the table a colormap of this scale and range compiles to.
+        let optics = Optics::compile(&tf, bricks.data_range(), self.domain_length)?;
+        Histogram::count(&self.hierarchy, &self.partition, bricks, &optics, bins)
     }
 
     /// Field indices that `tf` samples (see [`TransferFunction::fields`]), or an error
@@ -207,7 +230,7 @@ mod tests {
 
     use super::*;
     use crate::Centering;
-    use crate::optics::{ColormapTf, Opacity, Scale};
+    use crate::optics::Opacity;
     use crate::testing::{analytic_hierarchy, random_desc};
 
     fn colormap(opacity_scale: f64) -> TransferFunction {
