@@ -2,7 +2,14 @@
 //! exposure. They edit the state's draft only; the app commits it through the library's
 //! checks after drawing them. Buttons that act (reset, axis views, screenshot, ...) are
 //! returned as the shortcuts' [`Action`]s, so a button and its key do one thing.
+//! The colormap's opacity curve editor is `opacity_editor` (its maths `opacity_curve`,
+//! its histogram `histogram_cache`).
 
+mod histogram_cache;
+mod opacity_curve;
+mod opacity_editor;
+
+use amray::brick::Histogram;
 use amray::camera::{Axis, Lens};
 use amray::optics::{COLORMAP_NAMES, Scale, TransferFunction};
 use amray::render::Interpolation;
@@ -101,6 +108,10 @@ fn transfer_function(ui: &mut egui::Ui, state: &mut ViewerState, info: &PanelInf
         state.set_tf_kind(kind);
     }
     let fields = state.hierarchy().fields().to_vec();
+    let histogram = match &state.draft.transfer_function {
+        TransferFunction::Colormap(_) => Some(editor_histogram(ui, state)),
+        _ => None,
+    };
     let draft = &mut state.draft;
     match &mut draft.transfer_function {
         TransferFunction::Projection => {
@@ -137,6 +148,12 @@ fn transfer_function(ui: &mut egui::Ui, state: &mut ViewerState, info: &PanelInf
                 ui.label("opacity scale");
                 ui.add(egui::DragValue::new(&mut c.opacity_scale).speed(0.1));
             });
+            let histogram = match &histogram {
+                Some(Ok(h)) => Ok(h),
+                Some(Err(e)) => Err(e.as_str()),
+                None => Err("none"),
+            };
+            opacity_editor::show(ui, &mut c.opacity, &c.colormap, histogram);
         }
         TransferFunction::Physical(p) => {
             field_menu(ui, "density", "density", &fields, &mut p.density_field);
@@ -157,6 +174,31 @@ fn transfer_function(ui: &mut egui::Ui, state: &mut ViewerState, info: &PanelInf
             });
         }
     }
+}
+
+/// The histogram the opacity editor draws, from the cache: of the scene's colormap
+/// (what is drawn) where it has one, else of the draft's.
+fn editor_histogram(ui: &egui::Ui, state: &ViewerState) -> Result<Histogram, String> {
+    let scene = state.scene();
+    let (field, tf) = match (&scene.transfer_function, &state.draft.transfer_function) {
+        (TransferFunction::Colormap(c), _) => (&scene.field, c),
+        (_, TransferFunction::Colormap(c)) => (&state.draft.field, c),
+        _ => return Err("no colormap".into()),
+    };
+    let key = histogram_cache::Key {
+        origin: state.hierarchy().origin().to_string(),
+        field: field.clone(),
+        scale: tf.scale,
+        range: tf.range,
+    };
+    let cache = histogram_cache::shared(ui.ctx());
+    let mut cache = cache
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    cache
+        .get(state.hierarchy(), &key)
+        .cloned()
+        .map_err(str::to_string)
 }
 
 /// A drag speed of about a hundredth of the value, so that ranges spanning decades
