@@ -67,6 +67,16 @@ impl Histogram {
                 what: "a histogram over t needs a colormap transfer function".into(),
             });
         };
+        if bricks.all().len() != part.blocks().len() {
+            return Err(Error::InvalidSetting {
+                setting: "histogram bricks".into(),
+                what: format!(
+                    "{} bricks for {} blocks: built over another partition",
+                    bricks.all().len(),
+                    part.blocks().len()
+                ),
+            });
+        }
         let (lo, inv_span) = table.mapping();
         let map = Mapping {
             space: optics.value_space(),
