@@ -36,6 +36,11 @@ impl<'h> LevelData<'h> {
         Ok(LevelData { h, values, index })
     }
 
+    /// The values of patch `p` of level `l`, x fastest, as read.
+    pub(crate) fn patch_values(&self, l: usize, p: usize) -> &[f32] {
+        &self.values[l][p]
+    }
+
     /// The box of samples a patch holds (its cells, or its vertices as a box one larger).
     pub(super) fn sample_box(&self, bx: &IBox) -> IBox {
         match self.h.centering() {
@@ -147,7 +152,7 @@ impl<'h> LevelData<'h> {
     /// Trilinear interpolation at continuous sample index `u` of values given by `at`,
     /// skipping neighbours whose weight is zero (so exact sample positions never read
     /// outside the data).
-    fn trilinear(&self, u: [f64; 3], at: impl Fn([i64; 3]) -> f32) -> f32 {
+    pub(crate) fn trilinear(&self, u: [f64; 3], at: impl Fn([i64; 3]) -> f32) -> f32 {
         let i0 = u.map(|x| x.floor() as i64);
         let f = [0, 1, 2].map(|a| u[a] - i0[a] as f64);
         self.weighted(i0, f, at)

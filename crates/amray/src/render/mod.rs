@@ -4,6 +4,7 @@
 pub mod bench_view;
 mod classes;
 pub mod cpu;
+pub mod level_cap;
 mod options;
 pub mod reference;
 mod renderer;

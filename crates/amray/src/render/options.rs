@@ -45,6 +45,11 @@ pub struct RenderOptions {
     /// reads it; left out of scene files when it is the default).
     #[serde(skip_serializing_if = "SlicePrecision::is_default")]
     pub slice_precision: SlicePrecision,
+    /// Draw no level finer than this: the levels above it are removed from the
+    /// hierarchy before a renderer is built over it (`render::level_cap`, applied by
+    /// the front ends when they open the data); `None` draws every level.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_level: Option<u32>,
     /// How the slice baseline's CPU blends round (a device model; not part of a scene).
     #[serde(skip)]
     pub slice_rounding: BlendRounding,
@@ -61,6 +66,7 @@ impl Default for RenderOptions {
             termination: 0.99,
             skip_empty: true,
             slice_precision: SlicePrecision::F16,
+            max_level: None,
             slice_rounding: BlendRounding::NearestEven,
             kernel: Kernel::Rays,
         }
