@@ -214,7 +214,14 @@ impl ViewerApp {
             ui.label(self.frames.choice().to_string());
             ui.separator();
             if let Some(s) = &self.shown {
-                ui.label(format!("{} {}x{}", s.quality.name(), s.size[0], s.size[1]));
+                let cap = s.capped.map(|c| format!(", {}", c.describe()));
+                let cap = cap.unwrap_or_default();
+                ui.label(format!(
+                    "{} {}x{}{cap}",
+                    s.quality.name(),
+                    s.size[0],
+                    s.size[1]
+                ));
                 ui.separator();
             }
             ui.label(self.clock.describe(now));

@@ -14,6 +14,7 @@ use eframe::egui;
 use eframe::egui_wgpu::RenderState;
 use eframe::wgpu;
 
+use crate::coarse::{self, Capped, Coarse};
 use crate::progressive::Quality;
 use crate::texture::display_texture;
 
@@ -29,6 +30,8 @@ pub struct Shown {
     pub size: [u32; 2],
     /// Its quality.
     pub quality: Quality,
+    /// How the level cap left patches out of it, if it did.
+    pub capped: Option<Capped>,
 }
 
 /// A texture on the window's device that the GPU renderer writes.
@@ -57,6 +60,8 @@ pub struct Frames {
     optics: Option<(TransferFunction, Optics)>,
     /// The exposure the last full-quality frame was shown with.
     pub exposure: f32,
+    /// The level-capped data of reduced frames.
+    coarse: Coarse,
 }
 
 /// The renderer `backend` asks for over `cpu`, on the window's device when the GPU is
@@ -129,6 +134,7 @@ impl Frames {
             output,
             optics: None,
             exposure: 1.0,
+            coarse: Coarse::new(),
         })
     }
 
@@ -163,6 +169,7 @@ impl Frames {
             Output::Cpu { .. } => Renderer::Cpu(Box::new(cpu)),
         };
         self.optics = None;
+        self.coarse = Coarse::new();
         Ok(())
     }
 
@@ -215,7 +222,26 @@ impl Frames {
             ..scene.tone_map
         };
         let size = [w, h];
-        match (&mut self.renderer, &mut self.output) {
+        // --- The level cap of reduced frames (coarse.rs; issue 16). ---
+        let gpu = match &self.output {
+            Output::Gpu { state, .. } => Some(state.clone()),
+            Output::Cpu { .. } => None,
+        };
+        let (renderer, capped) = match quality.tolerance() {
+            Some(tol) => match self.coarse.renderer(
+                self.renderer.cpu(),
+                &scene.transfer_function,
+                &optics,
+                tol,
+                |cpu| coarse::on_backend(gpu.as_ref(), cpu),
+            )? {
+                Some((r, c)) => (r, Some(c)),
+                None => (&mut self.renderer, None),
+            },
+            None => (&mut self.renderer, None),
+        };
+        // --- end of the level cap. ---
+        match (renderer, &mut self.output) {
             (Renderer::Gpu(g), Output::Gpu { state, textures }) => {
                 let slot = gpu_texture(state, textures, quality, size);
                 let frame = g.prepare(&scene.camera, w, h, &optics, &scene.render)?;
@@ -245,6 +271,7 @@ impl Frames {
                     texture: textures[slot].id,
                     size,
                     quality,
+                    capped,
                 };
                 Ok((shown, again))
             }
@@ -263,6 +290,7 @@ impl Frames {
                         texture: id,
                         size,
                         quality,
+                        capped,
                     },
                     false,
                 ))

@@ -8,7 +8,8 @@
 //! - [`camera_control`]: orbit, pan, zoom, axis views and lens switches, in plain Rust.
 //! - [`state`]: [`ViewerState`], the scene rendered (always one [`amray::Scene::check`]
 //!   accepts) and the draft the panels edit.
-//! - [`progressive`]: reduced frames while moving, the full frame once still.
+//! - [`progressive`]: reduced frames while moving, the full frame once still;
+//!   [`coarse`]: the level-capped hierarchy reduced frames draw.
 //! - `frames`: the renderer and the textures egui shows; `app` and `panels`: the
 //!   window; `shortcuts`, `saves` (screenshots and scene files), `clock` (the fps
 //!   readout); [`texture`]: the texture frames are drawn into.
@@ -19,6 +20,7 @@ mod app;
 mod args;
 pub mod camera_control;
 mod clock;
+pub mod coarse;
 mod frames;
 pub mod outlines;
 mod panels;

@@ -10,6 +10,11 @@ use std::time::{Duration, Instant};
 pub const SETTLE: Duration = Duration::from_millis(150);
 /// Each side is divided by this while moving (so a quarter of the pixels).
 pub const REDUCTION: u32 = 2;
+/// The level cap's tolerance of reduced frames (docs/design.md §7.2): patches whose
+/// data move the transfer function's mapped value by less than this when the coarser
+/// level draws them are left out while moving. Chosen from the measurements in
+/// bench/viewer.md ("Level cap").
+pub const REDUCED_TOLERANCE: f64 = 0.01;
 
 /// Which resolution a frame is rendered at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -29,6 +34,16 @@ impl Quality {
                 width.div_ceil(REDUCTION).max(1),
                 height.div_ceil(REDUCTION).max(1),
             ),
+        }
+    }
+
+    /// The level cap's tolerance frames of this quality are drawn with, if any
+    /// (`crate::coarse`): reduced frames leave out what is close to its coarser level,
+    /// full frames draw every patch.
+    pub fn tolerance(self) -> Option<f64> {
+        match self {
+            Quality::Reduced => Some(REDUCED_TOLERANCE),
+            Quality::Full => None,
         }
     }
 
@@ -114,6 +129,16 @@ mod tests {
         assert_eq!(Quality::Reduced.size(641, 1), (321, 1));
         assert_eq!(Quality::Full.size(640, 400), (640, 400));
         assert_eq!(Quality::Full.size(0, 0), (1, 1));
+    }
+
+    #[test]
+    fn only_reduced_frames_are_capped() {
+        let t = Quality::Reduced.tolerance().unwrap();
+        assert!(
+            t > 0.0 && t < 1.0,
+            "a cap that removes some patches, not all: {t}"
+        );
+        assert_eq!(Quality::Full.tolerance(), None);
     }
 
     #[test]

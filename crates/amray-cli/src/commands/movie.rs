@@ -145,6 +145,11 @@ fn prepare(
         &first.dataset.hierarchy,
     )?;
     series.check_fields(&scene, &provenance)?;
+    // The series builds its renderers over whole hierarchies.
+    anyhow::ensure!(
+        scene.render.max_level.is_none(),
+        "render.max_level applies to single images: series and movies draw every level"
+    );
     let bar = progress::bar("ranges", series.outputs().len() as u64);
     let (fixed, first_cpu) =
         series.fix_range(&mut scene, &|done, _| bar.set_position(done as u64))?;

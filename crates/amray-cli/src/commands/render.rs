@@ -118,6 +118,10 @@ pub struct RenderArgs {
     /// Sample reconstruction.
     #[arg(long, value_enum)]
     pub interp: Option<InterpKind>,
+    /// Draw no level finer than this one (its region is drawn from the coarser levels
+    /// beneath); the default draws every level.
+    #[arg(long)]
+    pub max_level: Option<u32>,
     /// Early ray termination opacity (1 disables it).
     #[arg(long, allow_hyphen_values = true)]
     pub termination: Option<f64>,
@@ -240,7 +244,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     );
     dataset::print_found(&ds);
     let (mut scene, _) = build_scene(args, base, args.scene.as_deref(), data, h)?;
-    let (mut renderer, choice) = Renderer::new(args.backend, args.gpu.options(), h, &scene.field)?;
+    let capped = amray::render::level_cap::for_max_level(h, scene.render.max_level)?;
+    if capped.levels().len() < h.levels().len() {
+        println!(
+            "levels above {} left out: {} levels, {} patches drawn",
+            capped.levels().len() - 1,
+            capped.levels().len(),
+            capped.num_patches()
+        );
+    }
+    let (mut renderer, choice) =
+        Renderer::new(args.backend, args.gpu.options(), &capped, &scene.field)?;
     report_choice(args.backend, &choice);
     renderer.set_exposure(slice_exposure(args, &scene));
     let optics = renderer.optics(&scene.transfer_function)?;
@@ -394,6 +408,10 @@ pub(super) fn build_scene(
     if let Some(s) = args.step {
         scene.render.step = s;
         provenance.set("render.step", "--step");
+    }
+    if let Some(m) = args.max_level {
+        scene.render.max_level = Some(m);
+        provenance.set("render.max_level", "--max-level");
     }
     if let Some(p) = args.slice_precision {
         scene.render.slice_precision = p;

@@ -21,15 +21,9 @@ fn read_npy(path: &std::path::Path) -> (Vec<usize>, Vec<f32>) {
     (shape, data)
 }
 
-#[test]
-fn projection_along_z_is_the_column_integral() {
-    // two_level_f64: density = 1 + x + 2y + 3z at cell centres on [0,1]^3, level 0 of
-    // 16³ cells, level 1 of 32³ cells over [0.25, 0.75]³. A point on a cell face belongs to
-    // the cell above it (half-open cells).
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("p.npy");
-    let data = fixture("two_level_f64");
-    amray_ok(&[
+/// `amray render` of `data`'s projection along z, 16 pixels wide, nearest samples.
+fn projection_z<'a>(data: &'a std::path::Path, out: &'a std::path::Path) -> [&'a str; 12] {
+    [
         "render",
         data.to_str().unwrap(),
         "--tf",
@@ -42,7 +36,18 @@ fn projection_along_z_is_the_column_integral() {
         "nearest",
         "-o",
         out.to_str().unwrap(),
-    ]);
+    ]
+}
+
+#[test]
+fn projection_along_z_is_the_column_integral() {
+    // two_level_f64: density = 1 + x + 2y + 3z at cell centres on [0,1]^3, level 0 of
+    // 16³ cells, level 1 of 32³ cells over [0.25, 0.75]³. A point on a cell face belongs to
+    // the cell above it (half-open cells).
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.npy");
+    let data = fixture("two_level_f64");
+    amray_ok(&projection_z(&data, &out));
     let (shape, v) = read_npy(&out);
     assert_eq!(shape, vec![16, 16, 3]);
     for row in 0..16 {
@@ -352,4 +357,30 @@ fn slice_precision_parses_and_a_saved_scene_reproduces() {
     assert_eq!(shape[..2], [48, 48]);
     assert_eq!(first, read_npy(&b).1);
     assert!(first.iter().any(|&v| v > 0.0), "the slices show something");
+}
+
+#[test]
+fn max_level_leaves_out_the_finer_levels_and_is_saved_in_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = fixture("two_level_f64");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let base = projection_z(&data, &out);
+        let stdout = amray_ok(&[&base[..], extra].concat());
+        (stdout, std::fs::read(&out).unwrap())
+    };
+    let scene = dir.path().join("capped.toml");
+    let (_, all) = render("all.npy", &[]);
+    let (said, capped) = render(
+        "capped.npy",
+        &["--max-level", "0", "--save-scene", scene.to_str().unwrap()],
+    );
+    assert!(said.contains("levels above 0 left out"), "{said}");
+    assert_ne!(capped, all, "level 1 refines the centre");
+    let saved = std::fs::read_to_string(&scene).unwrap();
+    assert!(saved.contains("max_level = 0"), "{saved}");
+    // A cap at the finest level leaves everything: the default image, bit for bit.
+    let (said, same) = render("same.npy", &["--max-level", "1"]);
+    assert!(!said.contains("left out"), "{said}");
+    assert_eq!(same, all);
 }
