@@ -423,7 +423,14 @@ impl ViewerApp {
             };
             ui.separator();
             if let Some(s) = &self.display.shown {
-                ui.label(format!("{} {}x{}", s.quality.name(), s.size[0], s.size[1]));
+                let cap = s.capped.map(|c| format!(", {}", c.describe()));
+                let cap = cap.unwrap_or_default();
+                ui.label(format!(
+                    "{} {}x{}{cap}",
+                    s.quality.name(),
+                    s.size[0],
+                    s.size[1]
+                ));
                 ui.separator();
             }
             ui.label(self.clock.describe(now));

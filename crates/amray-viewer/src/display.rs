@@ -8,6 +8,7 @@ use std::sync::PoisonError;
 
 use eframe::egui;
 
+use crate::coarse::Capped;
 use crate::frames::{Drawn, GpuTexture, Picture, TexturePool};
 use crate::progressive::Quality;
 
@@ -19,6 +20,8 @@ pub struct Shown {
     pub size: [u32; 2],
     /// Its quality.
     pub quality: Quality,
+    /// How the level cap left patches out of it, if it did.
+    pub capped: Option<Capped>,
 }
 
 /// The textures the window shows frames with.
@@ -67,6 +70,7 @@ impl Display {
             texture,
             size: drawn.size,
             quality: drawn.quality,
+            capped: drawn.capped,
         });
     }
 }

@@ -18,6 +18,7 @@ use eframe::egui;
 use eframe::egui_wgpu::RenderState;
 use eframe::wgpu;
 
+use crate::coarse::{self, Capped, Coarse};
 use crate::progressive::Quality;
 use crate::texture::display_texture;
 
@@ -58,6 +59,8 @@ pub struct Drawn {
     /// The exposure moved enough since the frame was drawn (on the GPU, where it is
     /// measured after the frame) that it should be drawn again.
     pub again: bool,
+    /// How the level cap left patches out of it, if it did.
+    pub capped: Option<Capped>,
 }
 
 /// Where frames go: the GPU path keeps the window's render state for its textures.
@@ -77,6 +80,8 @@ pub struct Frames {
     optics: Option<(TransferFunction, Optics)>,
     /// The exposure the last full-quality frame was shown with.
     pub exposure: f32,
+    /// The level-capped data of reduced frames.
+    coarse: Coarse,
 }
 
 /// The renderer `backend` asks for over `cpu`, on the window's device when the GPU is
@@ -145,6 +150,7 @@ impl Frames {
             output,
             optics: None,
             exposure: 1.0,
+            coarse: Coarse::new(),
         })
     }
 
@@ -179,6 +185,7 @@ impl Frames {
             Output::Cpu => Renderer::Cpu(Box::new(cpu)),
         };
         self.optics = None;
+        self.coarse = Coarse::new();
         Ok(())
     }
 
@@ -230,7 +237,26 @@ impl Frames {
             ..scene.tone_map
         };
         let size = [w, h];
-        match (&mut self.renderer, &mut self.output) {
+        // --- The level cap of reduced frames (coarse.rs; issue 16). ---
+        let gpu = match &self.output {
+            Output::Gpu { state, .. } => Some(state.clone()),
+            Output::Cpu => None,
+        };
+        let (renderer, capped) = match quality.tolerance() {
+            Some(tol) => match self.coarse.renderer(
+                self.renderer.cpu(),
+                &scene.transfer_function,
+                &optics,
+                tol,
+                |cpu| coarse::on_backend(gpu.as_ref(), cpu),
+            )? {
+                Some((r, c)) => (r, Some(c)),
+                None => (&mut self.renderer, None),
+            },
+            None => (&mut self.renderer, None),
+        };
+        // --- end of the level cap. ---
+        match (renderer, &mut self.output) {
             (Renderer::Gpu(g), Output::Gpu { state, pool }) => {
                 let frame = g.prepare(&scene.camera, w, h, &optics, &scene.render)?;
                 let slot = take_texture(state, pool, size);
@@ -270,6 +296,7 @@ impl Frames {
                     size,
                     quality,
                     again,
+                    capped,
                 })
             }
             (renderer, Output::Cpu) => {
@@ -290,6 +317,7 @@ impl Frames {
                     size,
                     quality,
                     again: false,
+                    capped,
                 })
             }
             // The GPU output is made only for the GPU ray caster, and the viewer makes no

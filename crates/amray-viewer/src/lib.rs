@@ -10,7 +10,8 @@
 //! - [`camera_control`]: orbit, pan, zoom, axis views and lens switches, in plain Rust.
 //! - [`state`]: [`ViewerState`], the scene rendered (always one [`amray::Scene::check`]
 //!   accepts) and the draft the panels edit.
-//! - [`progressive`]: reduced frames while moving, the full frame once still.
+//! - [`progressive`]: reduced frames while moving, the full frame once still;
+//!   [`coarse`]: the level-capped hierarchy reduced frames draw.
 //! - [`series`]: the output shown and playing through a series.
 //! - [`worker`]: the job thread; `requests`: which frame to ask it for and whether
 //!   one that arrives is current; `jobs`: what it does (data, frames, screenshots);
@@ -26,6 +27,7 @@ mod app;
 mod args;
 pub mod camera_control;
 mod clock;
+pub mod coarse;
 mod display;
 mod frames;
 mod jobs;
