@@ -5,6 +5,7 @@
 //!
 //! A format is a module with a [`Reader`] and one line in the list below.
 
+pub mod athena;
 mod atomic;
 mod dataset;
 pub mod enzo;
@@ -27,4 +28,6 @@ formats! {
     Plotfile => plotfile::PlotfileReader,
     /// An Enzo output: parameter file, `.hierarchy`, packed HDF5 `.cpuNNNN` files.
     Enzo => enzo::EnzoReader,
+    /// An Athena++ HDF5 output (`.athdf`), uniform Cartesian meshes.
+    Athena => athena::AthenaReader,
 }
