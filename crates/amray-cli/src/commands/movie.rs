@@ -21,7 +21,7 @@ use plotters::prelude::*;
 
 use amray::Image;
 use amray::camera::{Camera, CameraPath};
-use amray::image::{Exposure, ImageFormat, ToneMap, to_rgb8, write_image};
+use amray::image::{Exposure, FitsHeader, ImageFormat, ToneMap, to_rgb8, write_image_with};
 use amray::optics::{Optics, TransferFunction};
 use amray::scene::{DataSource, Scene};
 use amray::series::{Series, expand_outputs, series_tone_map};
@@ -235,7 +235,16 @@ fn render_frame(
         draw_label(&mut rgb, image.width(), image.height(), &text)?;
         write_rgb_png(path, &rgb, image.width(), image.height())?;
     } else {
-        write_image(path, &image, tone).with_context(|| format!("writing {}", path.display()))?;
+        let fits = FitsHeader::for_view(
+            p.series.outputs()[k].dataset.hierarchy.origin(),
+            &p.scene.field,
+            &p.scene.transfer_function,
+            camera,
+            image.width(),
+            image.height(),
+        );
+        write_image_with(path, &image, tone, &fits)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(())
 }

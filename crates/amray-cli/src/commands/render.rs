@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 
 use amray::camera::{Axis, Lens};
-use amray::image::{Exposure, ImageFormat, write_image};
+use amray::image::{Exposure, FitsHeader, ImageFormat, write_image_with};
 use amray::optics::physical::{Filter, PhysicalTf, parse_filters};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
 use amray::render::{Interpolation, SlicePrecision};
@@ -284,7 +284,15 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if auto_exposure(args, &scene) {
         scene.tone_map.exposure = Exposure::Auto.resolve(&image);
     }
-    write_image(&args.output, &image, &scene.tone_map)
+    let fits = FitsHeader::for_view(
+        h.origin(),
+        &scene.field,
+        &scene.transfer_function,
+        &scene.camera,
+        scene.image.width,
+        scene.image.height,
+    );
+    write_image_with(&args.output, &image, &scene.tone_map, &fits)
         .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
         "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {} samples ({:.1} Msamples/s), {} skipped",

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::{Image, ToneMap, write_exr, write_npy, write_png};
+use super::{FitsHeader, Image, ToneMap, write_exr, write_fits, write_npy, write_png};
 use crate::{Error, Result};
 
 /// The image file formats that can be written.
@@ -14,11 +14,18 @@ pub enum ImageFormat {
     Exr,
     /// Float radiance as a NumPy array: [`write_npy`].
     Npy,
+    /// Float radiance as a FITS primary HDU with a header and WCS: [`write_fits`].
+    Fits,
 }
 
 impl ImageFormat {
     /// Every format, in the order they are listed to users.
-    pub const ALL: [ImageFormat; 3] = [ImageFormat::Png, ImageFormat::Exr, ImageFormat::Npy];
+    pub const ALL: [ImageFormat; 4] = [
+        ImageFormat::Png,
+        ImageFormat::Exr,
+        ImageFormat::Npy,
+        ImageFormat::Fits,
+    ];
 
     /// The file extension, lower case and without the dot.
     pub fn extension(self) -> &'static str {
@@ -26,6 +33,7 @@ impl ImageFormat {
             ImageFormat::Png => "png",
             ImageFormat::Exr => "exr",
             ImageFormat::Npy => "npy",
+            ImageFormat::Fits => "fits",
         }
     }
 
@@ -51,13 +59,27 @@ impl ImageFormat {
 }
 
 /// Write `image` to `path` in the format its extension names (`.png`, `.exr`, `.npy`,
-/// any case), atomically. Only PNG uses `tone`; the float formats store the image as
-/// rendered.
+/// `.fits`, any case), atomically. Only PNG uses `tone`; the float formats store the
+/// image as rendered. A FITS file gets a header of three planes and nothing else: what
+/// the image shows is [`write_image_with`]'s to say.
 pub fn write_image(path: &Path, image: &Image, tone: &ToneMap) -> Result<()> {
+    write_image_with(path, image, tone, &FitsHeader::default())
+}
+
+/// As [`write_image`], with what a FITS file's header says about the image (field,
+/// transfer function, view, units, WCS: [`FitsHeader::for_view`]); the other formats
+/// have no place for it.
+pub fn write_image_with(
+    path: &Path,
+    image: &Image,
+    tone: &ToneMap,
+    fits: &FitsHeader,
+) -> Result<()> {
     match ImageFormat::from_path(path)? {
         ImageFormat::Png => write_png(path, image, tone),
         ImageFormat::Exr => write_exr(path, image),
         ImageFormat::Npy => write_npy(path, image),
+        ImageFormat::Fits => write_fits(path, image, fits),
     }
 }
 
@@ -79,6 +101,10 @@ mod tests {
             ImageFormat::from_path(Path::new("x.npy")).unwrap(),
             ImageFormat::Npy
         );
+        assert_eq!(
+            ImageFormat::from_path(Path::new("x.FITS")).unwrap(),
+            ImageFormat::Fits
+        );
     }
 
     #[test]
@@ -96,7 +122,7 @@ mod tests {
             }
             let msg = err.to_string();
             assert!(
-                msg.starts_with(name) && msg.contains("png, exr, npy"),
+                msg.starts_with(name) && msg.contains("png, exr, npy, fits"),
                 "{msg}"
             );
         }

@@ -2,12 +2,14 @@
 //! pixel (docs/design.md §5), row 0 at the top. Tone mapping happens only when writing 8-bit files.
 //!
 //! Output: [`write_image`] picks the format from the extension; [`write_png`] (tone-mapped
-//! 8-bit, see [`ToneMap`]), [`write_exr`] (float radiance and transmittance) and
-//! [`write_npy`] (float radiance) write one format each. Every writer encodes in memory
+//! 8-bit, see [`ToneMap`]), [`write_exr`] (float radiance and transmittance),
+//! [`write_npy`] (float radiance) and [`write_fits`] (float radiance with a header naming
+//! the view, and a WCS; [`write_image_with`] passes it) write one format each. Every writer encodes in memory
 //! and then writes atomically, so a failed or interrupted write leaves no partial file.
 
 mod exposure;
 mod exr;
+mod fits;
 mod format;
 mod npy;
 pub mod overlay;
@@ -16,7 +18,8 @@ mod tone_map;
 
 pub use exposure::Exposure;
 pub use exr::{EXR_CHANNELS, write_exr};
-pub use format::{ImageFormat, write_image};
+pub use fits::{FitsHeader, WcsAxis, write_fits};
+pub use format::{ImageFormat, write_image, write_image_with};
 pub use npy::write_npy;
 pub use png::write_png;
 pub use tone_map::{ToneMap, to_rgb8};
