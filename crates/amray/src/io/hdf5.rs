@@ -1,9 +1,11 @@
 //! HDF5 files read with the pure-Rust `hdf5-reader`, as every HDF5-based reader needs
-//! them (Enzo's packed `.cpuNNNN` files now; Chombo, FLASH and Athena++ outputs next):
+//! them (Enzo's packed `.cpuNNNN` files, Chombo and FLASH outputs):
 //! opened only when regular and whole, decoder failures turned into typed errors naming
 //! the file and the object, groups and datasets looked up with a listing of what is
 //! there when they are missing, and one box of IEEE floats read into a [`FieldArray`]
-//! with its ghost zones cut away.
+//! with its ghost zones cut away, or a hyperslab of a larger dataset (a Chombo box's
+//! run of `data:datatype=0`, a FLASH block of `(nblocks, nz, ny, nx)`). The small
+//! values beside the fields (attributes, tables, compound records) are in [`values`].
 //!
 //! Checks, each with its own typed error: the file is a regular file (`Io`,
 //! `NotRegularFile`), is not shorter than its superblock says (`Truncated`), decodes
@@ -14,12 +16,19 @@
 
 use std::path::Path;
 
+mod values;
+
 use hdf5_reader::group::Group;
-use hdf5_reader::{Datatype, Hdf5File, OpenOptions};
+use hdf5_reader::{Datatype, Hdf5File, OpenOptions, SliceInfo, SliceInfoElem};
 
 use crate::io::ghost::cut;
 use crate::io::plotfile::RealFormat;
 use crate::{Error, FieldArray, IBox, Result};
+
+pub(in crate::io) use values::{
+    attr_int, attr_number, attr_record, attr_string, attribute, attributes, check_shape, integers,
+    named_numbers, numbers, records,
+};
 
 /// Largest dataset read in one call (2^31 doubles), refused before any allocation.
 const MAX_READ_BYTES: usize = 1 << 34;
@@ -101,8 +110,8 @@ pub(in crate::io) fn group(file: &Hdf5File, path: &Path, name: &str) -> Result<G
         })
 }
 
-/// Dataset `name` of `group` (at `/{group_name}` of the file at `path`); missing, the
-/// error lists the group's datasets.
+/// Dataset `name` of `group` (at `/{group_name}` of the file at `path`, `""` for the
+/// root); missing, the error lists the group's datasets.
 pub(in crate::io) fn dataset(
     group: &Group,
     path: &Path,
@@ -110,7 +119,11 @@ pub(in crate::io) fn dataset(
     name: &str,
 ) -> Result<hdf5_reader::Dataset> {
     group.dataset(name).map_err(|e| {
-        let object = format!("/{group_name}/{name}");
+        let object = if group_name.is_empty() {
+            format!("/{name}")
+        } else {
+            format!("/{group_name}/{name}")
+        };
         match group.member_names() {
             Ok((_, names)) => Error::format(
                 path,
@@ -169,6 +182,90 @@ pub(in crate::io) fn read_box(
         })?;
     }
     Ok(format.decode(&raw))
+}
+
+/// Where a hyperslab is in its dataset: per dimension, one index (a dimension dropped)
+/// or a half-open range.
+#[derive(Clone, Copy, Debug)]
+pub(in crate::io) enum Slab {
+    /// One index of this dimension.
+    At(u64),
+    /// Indices `start..end` of this dimension.
+    Range(u64, u64),
+}
+
+/// Read the hyperslab `slab` of dataset `ds` (`object` of the file at `path`), which
+/// holds the cells of `stored` x fastest, keeping the cells of `valid`, in the stored
+/// precision.
+///
+/// `stored` must be bounded by the caller and have as many cells as `slab` selects: it
+/// sizes the result; the slab must lie inside the dataset, which the decoder checks.
+pub(in crate::io) fn read_slab(
+    ds: &hdf5_reader::Dataset,
+    path: &Path,
+    object: &str,
+    slab: &[Slab],
+    stored: &IBox,
+    valid: &IBox,
+) -> Result<FieldArray> {
+    let format = real_format(ds, path, object)?;
+    let selected = slab.iter().try_fold(1u64, |n, s| match *s {
+        Slab::At(_) => Some(n),
+        Slab::Range(a, b) => n.checked_mul(b.checked_sub(a)?),
+    });
+    let cells = stored.num_cells();
+    let outside = slab.len() != ds.ndim()
+        || slab.iter().zip(ds.shape()).any(|(s, &n)| match *s {
+            Slab::At(i) => i >= n,
+            Slab::Range(a, b) => a > b || b > n,
+        });
+    if outside || selected != cells {
+        return Err(Error::format(
+            path,
+            format!(
+                "dataset {object} of shape {:?} does not hold the {slab:?} of the {} cells \
+                 it should store",
+                ds.shape(),
+                cells.unwrap_or(0)
+            ),
+        ));
+    }
+    let selection = SliceInfo {
+        selections: slab
+            .iter()
+            .map(|s| match *s {
+                Slab::At(i) => SliceInfoElem::Index(i),
+                Slab::Range(start, end) => SliceInfoElem::Slice {
+                    start,
+                    end,
+                    step: 1,
+                },
+            })
+            .collect(),
+    };
+    let fail = |e| decode_error(path, object, e);
+    let raw: Vec<u8> = if format.bytes == 4 {
+        let a = ds.read_slice::<f32>(&selection).map_err(fail)?;
+        a.iter().flat_map(|v| v.to_ne_bytes()).collect()
+    } else {
+        let a = ds.read_slice::<f64>(&selection).map_err(fail)?;
+        a.iter().flat_map(|v| v.to_ne_bytes()).collect()
+    };
+    let native = RealFormat {
+        bytes: format.bytes,
+        big_endian: cfg!(target_endian = "big"),
+    };
+    let raw = if stored == valid {
+        raw
+    } else {
+        cut(&raw, stored, valid, native.bytes).ok_or_else(|| {
+            Error::format(
+                path,
+                format!("dataset {object}: the valid cells are not inside the stored box"),
+            )
+        })?
+    };
+    Ok(native.decode(&raw))
 }
 
 /// How the values of `ds` are stored, if they are IEEE floats of 32 or 64 bits.

@@ -6,9 +6,11 @@
 //! A format is a module with a [`Reader`] and one line in the list below.
 
 mod atomic;
+pub mod chombo;
 mod dataset;
 pub mod enzo;
 mod file;
+pub mod flash;
 mod ghost;
 mod hdf5;
 pub mod plotfile;
@@ -27,4 +29,8 @@ formats! {
     Plotfile => plotfile::PlotfileReader,
     /// An Enzo output: parameter file, `.hierarchy`, packed HDF5 `.cpuNNNN` files.
     Enzo => enzo::EnzoReader,
+    /// A FLASH (PARAMESH) plotfile or checkpoint (`*_hdf5_plt_cnt_NNNN`, `*_hdf5_chk_NNNN`).
+    Flash => flash::FlashReader,
+    /// A Chombo HDF5 plotfile (`.hdf5` / `.h5` with `Chombo_global`, `level_N` groups).
+    Chombo => chombo::ChomboReader,
 }

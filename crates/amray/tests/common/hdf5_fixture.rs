@@ -1,0 +1,200 @@
+//! Checks shared by the Chombo and FLASH fixture tests: a hierarchy against the grids
+//! of its `expected.json` (boxes, edges, coverage, per-grid sums and single values,
+//! leaf sums, written by the fixture scripts and checked there with yt), and amray's
+//! nearest-sample z projection against yt's on the same pixels.
+
+use amray::camera::{Axis, Camera};
+use amray::optics::TransferFunction;
+use amray::render::{CpuRenderer, Interpolation, RenderOptions};
+use amray::{Hierarchy, IBox};
+use serde_json::Value;
+
+use super::expected_json::{floats3, ints3};
+
+/// Sums in f64 depend on the order of summation (the scripts used numpy's pairwise
+/// sum): agree to far better than the stored precision, not bit for bit.
+const SUM_TOLERANCE: f64 = 1e-12;
+
+/// The patch index of each expected grid: a level's grids in file order.
+fn patch_indices(grids: &[Value]) -> Vec<(usize, usize)> {
+    let mut count = Vec::<usize>::new();
+    grids
+        .iter()
+        .map(|g| {
+            let l = g["level"].as_u64().unwrap() as usize;
+            if count.len() <= l {
+                count.resize(l + 1, 0);
+            }
+            count[l] += 1;
+            (l, count[l] - 1)
+        })
+        .collect()
+}
+
+/// Which cells of patch `p` on level `l` no patch of level `l + 1` covers.
+fn uncovered(h: &Hierarchy, l: usize, p: usize) -> Vec<bool> {
+    let bx = h.levels()[l].patches()[p].bx;
+    let fine: Vec<IBox> = match (h.levels().get(l + 1), h.levels()[l].ratio_to_next()) {
+        (Some(next), Some(r)) => next.patches().iter().map(|q| q.bx.coarsen(r)).collect(),
+        _ => Vec::new(),
+    };
+    let mut out = Vec::new();
+    for k in bx.lo[2]..bx.hi[2] {
+        for j in bx.lo[1]..bx.hi[1] {
+            for i in bx.lo[0]..bx.hi[0] {
+                let c = IBox::new([i, j, k], [i + 1, j + 1, k + 1]);
+                out.push(!fine.iter().any(|f| f.intersects(&c)));
+            }
+        }
+    }
+    out
+}
+
+/// Single values of f32 data: equal once rounded to f32 (the JSON has enough digits).
+pub fn same_f32(a: f64, b: f64) -> bool {
+    a as f32 == b as f32
+}
+
+/// Single values of f64 data: equal but for the last bit, since serde_json's parsing
+/// of a float is not always correctly rounded.
+pub fn same_f64(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 2.0 * f64::EPSILON * b.abs()
+}
+
+/// Check `h` against `e`; `fields` pairs each expected field with the hierarchy's name
+/// for it. Single values must agree as `same` says ([`same_f32`], [`same_f64`]).
+pub fn check_grids(h: &Hierarchy, e: &Value, fields: &[(&str, &str)], same: fn(f64, f64) -> bool) {
+    assert_eq!(h.time(), e["time"].as_f64().unwrap());
+    let g = h.geometry();
+    assert_eq!(g.domain, IBox::new([0; 3], ints3(&e["domain"])));
+    assert_eq!(g.prob_lo, floats3(&e["domain_left_edge"]));
+    assert_eq!(g.prob_hi, floats3(&e["domain_right_edge"]));
+    let max_level = e["max_level"].as_u64().unwrap() as usize;
+    assert_eq!(h.levels().len(), max_level + 1);
+    let r = e["refine_by"].as_i64().unwrap();
+    for lev in &h.levels()[..max_level] {
+        assert_eq!(lev.ratio_to_next(), Some([r; 3]));
+    }
+    let grids = e["grids"].as_array().unwrap();
+    assert_eq!(h.num_patches() as u64, e["num_grids"].as_u64().unwrap());
+    let mut leaf_cells = 0;
+    let mut leaf_sum = vec![0.0; fields.len()];
+    for (n, (eg, (l, p))) in grids.iter().zip(patch_indices(grids)).enumerate() {
+        let at = format!("grid {n} (level {l} patch {p})");
+        let lev = &h.levels()[l];
+        let bx = lev.patches()[p].bx;
+        let want = IBox::from_inclusive(ints3(&eg["start_index"]), ints3(&eg["end_index"]));
+        assert_eq!(bx, want, "{at}");
+        assert_eq!(bx.size(), ints3(&eg["dims"]), "{at}");
+        let (want_lo, want_hi) = (floats3(&eg["left_edge"]), floats3(&eg["right_edge"]));
+        for (a, d) in lev.dx().iter().enumerate() {
+            let left = g.prob_lo[a] + bx.lo[a] as f64 * d;
+            let right = g.prob_lo[a] + bx.hi[a] as f64 * d;
+            assert!((left - want_lo[a]).abs() <= 1e-12, "{at}");
+            assert!((right - want_hi[a]).abs() <= 1e-12, "{at}");
+        }
+        let leaf = uncovered(h, l, p);
+        let n_leaf = leaf.iter().filter(|&&u| u).count() as u64;
+        assert_eq!(n_leaf, eg["uncovered_cells"].as_u64().unwrap(), "{at}");
+        leaf_cells += n_leaf;
+        for (f, (name, ours)) in fields.iter().enumerate() {
+            let index = h.field_index(ours).unwrap();
+            let data = h.read_field_native(l, p, index).unwrap();
+            let n = data.len();
+            let sum = eg["sum"][name].as_f64().unwrap();
+            assert!(
+                (data.sum() - sum).abs() <= SUM_TOLERANCE * sum.abs(),
+                "{at} {name}: sum {} != {sum}",
+                data.sum()
+            );
+            let s = amray::hierarchy::FieldStats::of(&data);
+            let got = [data.get(0), data.get(1), data.get(n - 1), s.min, s.max];
+            for (key, v) in ["first", "second", "last", "min", "max"].iter().zip(got) {
+                let want = eg[key][name].as_f64().unwrap();
+                assert!(same(v, want), "{at} {name} {key}: {v:e} != {want:e}");
+            }
+            leaf_sum[f] += (0..n)
+                .filter(|&i| leaf[i])
+                .map(|i| data.get(i))
+                .sum::<f64>();
+        }
+    }
+    assert_eq!(leaf_cells, e["leaf_cells"].as_u64().unwrap());
+    for (f, (name, _)) in fields.iter().enumerate() {
+        let want = e["leaf_sum"][name].as_f64().unwrap();
+        assert!(
+            (leaf_sum[f] - want).abs() <= SUM_TOLERANCE * want.abs(),
+            "{name}: leaf sum {} != {want}",
+            leaf_sum[f]
+        );
+    }
+}
+
+/// amray's z projection of `field` (`--tf projection --view z`, nearest samples) at one
+/// pixel per finest cell: `image[row][col]` in yt's order (row 0 at the lowest y).
+pub fn projection(h: &Hierarchy, field: &str, shape: [usize; 2]) -> Vec<Vec<f64>> {
+    let [ny, nx] = shape;
+    let g = h.geometry();
+    assert_eq!(Camera::axis_view_height(Axis::Z, g, nx as u32), ny as u32);
+    let r = CpuRenderer::new(h, field).unwrap();
+    let optics = r.optics(&TransferFunction::Projection).unwrap();
+    let opts = RenderOptions {
+        interpolation: Interpolation::Nearest,
+        ..RenderOptions::default()
+    };
+    let cam = Camera::axis_view(Axis::Z, g);
+    let (img, _) = r
+        .render(&cam, nx as u32, ny as u32, &optics, &opts)
+        .unwrap();
+    // amray's image rows run from the top (highest y) down.
+    (0..ny)
+        .map(|row| {
+            (0..nx)
+                .map(|col| img.pixel(col as u32, (ny - 1 - row) as u32)[0] as f64)
+                .collect()
+        })
+        .collect()
+}
+
+/// The largest difference between `ours` and yt's projection (`e["projection"]`) over
+/// the pixels it gives (the whole image, or row and column sums and samples), as a
+/// fraction of yt's largest pixel.
+pub fn projection_error(ours: &[Vec<f64>], p: &Value) -> f64 {
+    let max = p["max"].as_f64().unwrap();
+    let mut worst: f64 = 0.0;
+    let mut compare = |a: f64, b: f64| worst = worst.max((a - b).abs() / max);
+    if let Some(image) = p["image"].as_array() {
+        for (row, want) in ours.iter().zip(image) {
+            for (a, b) in row.iter().zip(want.as_array().unwrap()) {
+                compare(*a, b.as_f64().unwrap());
+            }
+        }
+    }
+    if let Some(samples) = p["samples"].as_array() {
+        for s in samples {
+            let (x, y) = (
+                s[0].as_u64().unwrap() as usize,
+                s[1].as_u64().unwrap() as usize,
+            );
+            compare(ours[y][x], s[2].as_f64().unwrap());
+        }
+    }
+    // Sums of n pixels: compared per pixel.
+    if let Some(rows) = p["row_sums"].as_array() {
+        let n = ours[0].len() as f64;
+        for (row, want) in ours.iter().zip(rows) {
+            compare(row.iter().sum::<f64>() / n, want.as_f64().unwrap() / n);
+        }
+    }
+    if let Some(cols) = p["col_sums"].as_array() {
+        let n = ours.len() as f64;
+        for (c, want) in cols.iter().enumerate() {
+            let s: f64 = ours.iter().map(|row| row[c]).sum();
+            compare(s / n, want.as_f64().unwrap() / n);
+        }
+    }
+    let total: f64 = ours.iter().flatten().sum();
+    let n = (ours.len() * ours[0].len()) as f64;
+    compare(total / n, p["sum"].as_f64().unwrap() / n);
+    worst
+}
