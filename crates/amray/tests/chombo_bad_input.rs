@@ -11,10 +11,22 @@ use std::path::{Path, PathBuf};
 
 use amray::Error;
 use amray::io::chombo;
-use hdf5_rewrite::{Object, rewrite};
+use hdf5_rewrite::{Edit, check_cases, check_truncated, check_unchanged};
 
 fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/chombo/three_level/plot.0010.3d.hdf5")
+}
+
+#[test]
+fn an_unchanged_copy_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    check_unchanged(&fixture(), &dir.path().join("same.3d.hdf5"), open_and_read);
+}
+
+#[test]
+fn a_truncated_file_is_truncated() {
+    let dir = tempfile::tempdir().unwrap();
+    check_truncated(&fixture(), &dir.path().join("cut.3d.hdf5"), open_and_read);
 }
 
 /// Open and read every field of every box; the first error.
@@ -22,46 +34,9 @@ fn open_and_read(path: &Path) -> Result<(), Error> {
     chombo::read(path)?.hierarchy.validate_data()
 }
 
-/// A copy of the fixture in `dir` as `edit` leaves it.
-fn broken(dir: &Path, name: &str, edit: impl Fn(Object) -> Option<Object>) -> PathBuf {
-    let path = dir.join(format!("{name}.3d.hdf5"));
-    rewrite(&fixture(), &path, edit);
-    path
-}
-
-/// The message of a `Format` error about `path`.
-fn format_message(e: &Error, path: &Path) -> String {
-    match e {
-        Error::Format { path: p, what } if p == path => what.clone(),
-        Error::InPatch { cause, .. } => format_message(cause, path),
-        other => panic!("{}: not a Format error about it: {other:?}", path.display()),
-    }
-}
-
-#[test]
-fn an_unchanged_copy_reads() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = broken(dir.path(), "same", Some);
-    open_and_read(&path).unwrap();
-}
-
-#[test]
-fn a_truncated_file_is_truncated() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("cut.3d.hdf5");
-    let bytes = std::fs::read(fixture()).unwrap();
-    std::fs::write(&path, &bytes[..bytes.len() * 2 / 3]).unwrap();
-    let e = open_and_read(&path).unwrap_err();
-    assert!(
-        matches!(&e, Error::Truncated { path: p, len, needed, .. } if p == &path && len < needed),
-        "{e:?}"
-    );
-}
-
 #[test]
 fn each_corruption_says_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
-    type Edit = Box<dyn Fn(Object) -> Option<Object>>;
     let cases: Vec<(&str, Edit, &[&str])> = vec![
         (
             "no_dx",
@@ -112,14 +87,10 @@ fn each_corruption_says_what_is_wrong() {
             &["/level_0/data:offsets=0", "ghost [2, 1, 1]"],
         ),
     ];
-    for (name, edit, words) in cases {
-        let path = broken(dir.path(), name, edit);
-        let e = open_and_read(&path).unwrap_err();
-        let what = format_message(&e, &path);
-        for w in words {
-            assert!(what.contains(w), "{name}: {w:?} not in {what:?}");
-        }
-        assert!(e.to_string().contains(name), "{name}: {e}");
-        println!("{name}: {e}");
-    }
+    check_cases(
+        &fixture(),
+        |n| dir.path().join(format!("{n}.3d.hdf5")),
+        open_and_read,
+        cases,
+    );
 }

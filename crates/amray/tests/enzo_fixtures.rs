@@ -8,12 +8,15 @@ use std::path::{Path, PathBuf};
 
 use amray::io::enzo::{self, EnzoOutput};
 use amray::io::{self as amray_io, Format};
-use amray::{Error, FieldArray, Hierarchy, IBox};
+use amray::{Error, FieldArray, IBox};
 use serde_json::Value;
 
 #[path = "common/expected_json.rs"]
 mod expected_json;
 use expected_json::{expected_in, floats3, ints3};
+#[path = "common/grid_cover.rs"]
+mod grid_cover;
+use grid_cover::{patch_indices, uncovered};
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -34,41 +37,6 @@ const SUM_TOLERANCE: f64 = 1e-12;
 /// widening bit for bit. So single values are compared exactly as f32.
 fn f32_of(v: f64) -> f32 {
     v as f32
-}
-
-/// The patch index of each expected grid: a level's grids in grid-number order.
-fn patch_indices(grids: &[Value]) -> Vec<(usize, usize)> {
-    let mut count = Vec::<usize>::new();
-    grids
-        .iter()
-        .map(|g| {
-            let l = g["level"].as_u64().unwrap() as usize;
-            if count.len() <= l {
-                count.resize(l + 1, 0);
-            }
-            count[l] += 1;
-            (l, count[l] - 1)
-        })
-        .collect()
-}
-
-/// Cells of patch `p` on level `l` that no patch of level `l + 1` covers.
-fn uncovered(h: &Hierarchy, l: usize, p: usize) -> Vec<bool> {
-    let bx = h.levels()[l].patches()[p].bx;
-    let fine: Vec<IBox> = match (h.levels().get(l + 1), h.levels()[l].ratio_to_next()) {
-        (Some(next), Some(r)) => next.patches().iter().map(|q| q.bx.coarsen(r)).collect(),
-        _ => Vec::new(),
-    };
-    let mut out = Vec::new();
-    for k in bx.lo[2]..bx.hi[2] {
-        for j in bx.lo[1]..bx.hi[1] {
-            for i in bx.lo[0]..bx.hi[0] {
-                let c = IBox::new([i, j, k], [i + 1, j + 1, k + 1]);
-                out.push(!fine.iter().any(|f| f.intersects(&c)));
-            }
-        }
-    }
-    out
 }
 
 /// Check one output (an object of `expected.json`) against the reader.

@@ -11,11 +11,31 @@ use std::path::{Path, PathBuf};
 
 use amray::Error;
 use amray::io::flash;
-use hdf5_rewrite::{Object, rewrite};
+use hdf5_rewrite::{Edit, check_cases, check_truncated, check_unchanged};
 
 fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data/flash/three_level/sedov_hdf5_plt_cnt_0002")
+}
+
+#[test]
+fn an_unchanged_copy_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    check_unchanged(
+        &fixture(),
+        &dir.path().join("same_hdf5_plt_cnt_0002"),
+        open_and_read,
+    );
+}
+
+#[test]
+fn a_truncated_file_is_truncated() {
+    let dir = tempfile::tempdir().unwrap();
+    check_truncated(
+        &fixture(),
+        &dir.path().join("cut_hdf5_chk_0001"),
+        open_and_read,
+    );
 }
 
 /// Open and read every field of every block; the first error.
@@ -23,46 +43,9 @@ fn open_and_read(path: &Path) -> Result<(), Error> {
     flash::read(path)?.hierarchy.validate_data()
 }
 
-/// A copy of the fixture in `dir` as `edit` leaves it.
-fn broken(dir: &Path, name: &str, edit: impl Fn(Object) -> Option<Object>) -> PathBuf {
-    let path = dir.join(format!("{name}_hdf5_plt_cnt_0002"));
-    rewrite(&fixture(), &path, edit);
-    path
-}
-
-/// The message of a `Format` error about `path`.
-fn format_message(e: &Error, path: &Path) -> String {
-    match e {
-        Error::Format { path: p, what } if p == path => what.clone(),
-        Error::InPatch { cause, .. } => format_message(cause, path),
-        other => panic!("{}: not a Format error about it: {other:?}", path.display()),
-    }
-}
-
-#[test]
-fn an_unchanged_copy_reads() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = broken(dir.path(), "same", Some);
-    open_and_read(&path).unwrap();
-}
-
-#[test]
-fn a_truncated_file_is_truncated() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("cut_hdf5_chk_0001");
-    let bytes = std::fs::read(fixture()).unwrap();
-    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    let e = open_and_read(&path).unwrap_err();
-    assert!(
-        matches!(&e, Error::Truncated { path: p, len, needed, .. } if p == &path && len < needed),
-        "{e:?}"
-    );
-}
-
 #[test]
 fn each_corruption_says_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
-    type Edit = Box<dyn Fn(Object) -> Option<Object>>;
     let cases: Vec<(&str, Edit, &[&str])> = vec![
         (
             "narrow_dens",
@@ -121,14 +104,10 @@ fn each_corruption_says_what_is_wrong() {
             &["/bounding box of block 3", "level 3"],
         ),
     ];
-    for (name, edit, words) in cases {
-        let path = broken(dir.path(), name, edit);
-        let e = open_and_read(&path).unwrap_err();
-        let what = format_message(&e, &path);
-        for w in words {
-            assert!(what.contains(w), "{name}: {w:?} not in {what:?}");
-        }
-        assert!(e.to_string().contains(name), "{name}: {e}");
-        println!("{name}: {e}");
-    }
+    check_cases(
+        &fixture(),
+        |n| dir.path().join(format!("{n}_hdf5_plt_cnt_0002")),
+        open_and_read,
+        cases,
+    );
 }

@@ -6,93 +6,60 @@
 
 #[path = "common/expected_json.rs"]
 mod expected_json;
+#[path = "common/grid_cover.rs"]
+mod grid_cover;
 #[path = "common/hdf5_fixture.rs"]
 mod hdf5_fixture;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use amray::camera::Camera;
+use amray::FieldArray;
 use amray::io::{self as amray_io, Format, flash};
-use amray::optics::physical::PhysicalTf;
-use amray::optics::{ColormapTf, TransferFunction};
-use amray::render::{CpuRenderer, RenderOptions};
 use expected_json::expected_in;
-use hdf5_fixture::{check_grids, projection, projection_error, same_f32};
+use hdf5_fixture::{check_grids, fixture_file, projection_vs_yt, same_f32};
 
-fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/flash/three_level")
-}
-
-fn file() -> PathBuf {
-    let e = expected_in(&fixture());
-    fixture().join(e["file"].as_str().unwrap())
+fn fixture() -> (PathBuf, PathBuf) {
+    fixture_file("flash/three_level")
 }
 
 #[test]
 fn three_level_matches_expected() {
-    let e = expected_in(&fixture());
-    let out = flash::read(&file()).unwrap();
+    let (dir, file) = fixture();
+    let out = flash::read(&file).unwrap();
     let h = &out.hierarchy;
     assert_eq!(h.fields(), ["density", "temperature"]);
     assert_eq!(out.variables, ["dens", "temp"]);
-    check_grids(
-        h,
-        &e,
-        &[("dens", "density"), ("temp", "temperature")],
-        same_f32,
-    );
+    let fields = [("dens", "density"), ("temp", "temperature")];
+    check_grids(h, &expected_in(&dir), &fields, same_f32);
     for f in 0..2 {
-        assert!(matches!(
-            h.read_field_native(0, 0, f).unwrap(),
-            amray::FieldArray::F32(_)
-        ));
+        let data = h.read_field_native(0, 0, f).unwrap();
+        assert!(matches!(data, FieldArray::F32(_)), "stored as <f4");
     }
     assert_eq!(out.notes.len(), 2, "{:?}", out.notes);
 }
 
 #[test]
 fn the_registry_detects_and_opens_it() {
-    assert_eq!(amray_io::detect(&file()).unwrap(), Format::Flash);
-    let ds = amray_io::open_dataset(&file()).unwrap();
+    let file = fixture().1;
+    assert_eq!(amray_io::detect(&file).unwrap(), Format::Flash);
+    let ds = amray_io::open_dataset(&file).unwrap();
     assert_eq!(ds.format_name(), "FLASH (PARAMESH HDF5)");
     assert_eq!(ds.hierarchy.num_patches(), 18);
     assert!(ds.notes.iter().any(|n| n.contains("dens is named density")));
 }
 
 /// amray's nearest z projection of density against yt's `ds.proj` of `dens`, every
-/// pixel of it at one pixel per finest cell.
+/// pixel at one pixel per finest cell; measured 1.4e-7 of the max, f32 rounding.
 #[test]
 fn projection_matches_yt() {
-    let e = expected_in(&fixture());
-    let h = flash::read(&file()).unwrap().hierarchy;
-    let p = &e["projection"];
-    let shape = [0, 1].map(|i| p["shape"][i].as_u64().unwrap() as usize);
-    let ours = projection(&h, "density", shape);
-    let err = projection_error(&ours, p);
-    println!("FLASH z projection vs yt: max difference {err:.2e} of the max");
+    let (dir, file) = fixture();
+    let h = flash::read(&file).unwrap().hierarchy;
+    let err = projection_vs_yt(&h, "density", &dir, "FLASH");
     assert!(err <= 1e-5, "{err:e}");
 }
 
 #[test]
 fn renders_with_a_colormap_and_the_physical_model() {
-    let h = flash::read(&file()).unwrap().hierarchy;
-    let r = CpuRenderer::new(&h, "density").unwrap();
-    let cam = Camera::overview(h.geometry(), 40.0);
-    for tf in [
-        TransferFunction::Colormap(ColormapTf::default()),
-        TransferFunction::Physical(PhysicalTf::default()),
-    ] {
-        let optics = r.optics(&tf).unwrap();
-        let (img, _) = r
-            .render(&cam, 24, 12, &optics, &RenderOptions::default())
-            .unwrap();
-        let lit = img
-            .radiance()
-            .iter()
-            .filter(|p| p.iter().any(|&c| c > 0.0))
-            .count();
-        // The overview frames the bounding sphere: the 2:1:1 domain fills a fifth.
-        assert!(lit * 10 > 24 * 12, "{tf:?}: {lit} lit pixels");
-        assert!(img.radiance().iter().flatten().all(|c| c.is_finite()));
-    }
+    let h = flash::read(&fixture().1).unwrap().hierarchy;
+    hdf5_fixture::renders_with_a_colormap_and_the_physical_model(&h, 24, 12);
 }

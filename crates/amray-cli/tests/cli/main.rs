@@ -7,6 +7,7 @@ mod bench;
 mod convert;
 mod hostile;
 mod info;
+mod info_hdf5;
 mod movie;
 mod optics;
 mod quality;

@@ -1,54 +1,23 @@
 //! Checks shared by the Chombo and FLASH fixture tests: a hierarchy against the grids
 //! of its `expected.json` (boxes, edges, coverage, per-grid sums and single values,
-//! leaf sums, written by the fixture scripts and checked there with yt), and amray's
-//! nearest-sample z projection against yt's on the same pixels.
+//! leaf sums, written by the fixture scripts and checked there with yt), amray's
+//! nearest-sample z projection against yt's on the same pixels, and CPU renders.
+
+use std::path::{Path, PathBuf};
 
 use amray::camera::{Axis, Camera};
-use amray::optics::TransferFunction;
+use amray::optics::physical::PhysicalTf;
+use amray::optics::{ColormapTf, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::{Hierarchy, IBox};
 use serde_json::Value;
 
-use super::expected_json::{floats3, ints3};
+use super::expected_json::{expected_in, floats3, ints3};
+use super::grid_cover::{patch_indices, uncovered};
 
 /// Sums in f64 depend on the order of summation (the scripts used numpy's pairwise
 /// sum): agree to far better than the stored precision, not bit for bit.
 const SUM_TOLERANCE: f64 = 1e-12;
-
-/// The patch index of each expected grid: a level's grids in file order.
-fn patch_indices(grids: &[Value]) -> Vec<(usize, usize)> {
-    let mut count = Vec::<usize>::new();
-    grids
-        .iter()
-        .map(|g| {
-            let l = g["level"].as_u64().unwrap() as usize;
-            if count.len() <= l {
-                count.resize(l + 1, 0);
-            }
-            count[l] += 1;
-            (l, count[l] - 1)
-        })
-        .collect()
-}
-
-/// Which cells of patch `p` on level `l` no patch of level `l + 1` covers.
-fn uncovered(h: &Hierarchy, l: usize, p: usize) -> Vec<bool> {
-    let bx = h.levels()[l].patches()[p].bx;
-    let fine: Vec<IBox> = match (h.levels().get(l + 1), h.levels()[l].ratio_to_next()) {
-        (Some(next), Some(r)) => next.patches().iter().map(|q| q.bx.coarsen(r)).collect(),
-        _ => Vec::new(),
-    };
-    let mut out = Vec::new();
-    for k in bx.lo[2]..bx.hi[2] {
-        for j in bx.lo[1]..bx.hi[1] {
-            for i in bx.lo[0]..bx.hi[0] {
-                let c = IBox::new([i, j, k], [i + 1, j + 1, k + 1]);
-                out.push(!fine.iter().any(|f| f.intersects(&c)));
-            }
-        }
-    }
-    out
-}
 
 /// Single values of f32 data: equal once rounded to f32 (the JSON has enough digits).
 pub fn same_f32(a: f64, b: f64) -> bool {
@@ -132,7 +101,7 @@ pub fn check_grids(h: &Hierarchy, e: &Value, fields: &[(&str, &str)], same: fn(f
 
 /// amray's z projection of `field` (`--tf projection --view z`, nearest samples) at one
 /// pixel per finest cell: `image[row][col]` in yt's order (row 0 at the lowest y).
-pub fn projection(h: &Hierarchy, field: &str, shape: [usize; 2]) -> Vec<Vec<f64>> {
+fn projection(h: &Hierarchy, field: &str, shape: [usize; 2]) -> Vec<Vec<f64>> {
     let [ny, nx] = shape;
     let g = h.geometry();
     assert_eq!(Camera::axis_view_height(Axis::Z, g, nx as u32), ny as u32);
@@ -159,7 +128,7 @@ pub fn projection(h: &Hierarchy, field: &str, shape: [usize; 2]) -> Vec<Vec<f64>
 /// The largest difference between `ours` and yt's projection (`e["projection"]`) over
 /// the pixels it gives (the whole image, or row and column sums and samples), as a
 /// fraction of yt's largest pixel.
-pub fn projection_error(ours: &[Vec<f64>], p: &Value) -> f64 {
+fn projection_error(ours: &[Vec<f64>], p: &Value) -> f64 {
     let max = p["max"].as_f64().unwrap();
     let mut worst: f64 = 0.0;
     let mut compare = |a: f64, b: f64| worst = worst.max((a - b).abs() / max);
@@ -197,4 +166,49 @@ pub fn projection_error(ours: &[Vec<f64>], p: &Value) -> f64 {
     let n = (ours.len() * ours[0].len()) as f64;
     compare(total / n, p["sum"].as_f64().unwrap() / n);
     worst
+}
+
+/// The fixture directory `tests/data/{rel}` and its `expected.json`'s file in it.
+pub fn fixture_file(rel: &str) -> (PathBuf, PathBuf) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(rel);
+    let name = expected_in(&dir)["file"].as_str().unwrap().to_string();
+    (dir.clone(), dir.join(name))
+}
+
+/// amray's projection of `field` against yt's in the fixture at `dir`, as a fraction of
+/// yt's largest pixel (printed, with `what` naming the fixture).
+pub fn projection_vs_yt(h: &Hierarchy, field: &str, dir: &Path, what: &str) -> f64 {
+    let e = expected_in(dir);
+    let p = &e["projection"];
+    let shape = [0, 1].map(|i| p["shape"][i].as_u64().unwrap() as usize);
+    let err = projection_error(&projection(h, field, shape), p);
+    println!("{what} z projection vs yt: max difference {err:.2e} of the max");
+    err
+}
+
+/// Render `h` (density; the physical model with its temperature) on the CPU, `w` x
+/// `ht` from the overview camera, with a colormap and with the physical model: each
+/// image must be finite and light at least a tenth of its pixels (the overview frames
+/// the bounding sphere, so an elongated domain fills a fifth of it).
+pub fn renders_with_a_colormap_and_the_physical_model(h: &Hierarchy, w: u32, ht: u32) {
+    let r = CpuRenderer::new(h, "density").unwrap();
+    let cam = Camera::overview(h.geometry(), 40.0);
+    for tf in [
+        TransferFunction::Colormap(ColormapTf::default()),
+        TransferFunction::Physical(PhysicalTf::default()),
+    ] {
+        let optics = r.optics(&tf).unwrap();
+        let (img, _) = r
+            .render(&cam, w, ht, &optics, &RenderOptions::default())
+            .unwrap();
+        let lit = img
+            .radiance()
+            .iter()
+            .filter(|p| p.iter().any(|&c| c > 0.0))
+            .count();
+        assert!(lit * 10 > (w * ht) as usize, "{tf:?}: {lit} lit pixels");
+        assert!(img.radiance().iter().flatten().all(|c| c.is_finite()));
+    }
 }

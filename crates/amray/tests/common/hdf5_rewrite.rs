@@ -1,8 +1,12 @@
 //! Copies of an HDF5 fixture with edits, for the bad-input tests of the HDF5 readers:
 //! every group attribute and dataset of the file is read (hdf5-reader) and written anew
-//! (hdf5-writer) after an edit function has seen it, which may change or drop it.
+//! (hdf5-writer) after an edit function has seen it, which may change or drop it; and
+//! the checks those tests share (an unchanged copy reads, a truncated one is
+//! `Truncated`, each edit gives a `Format` error naming the file and the problem).
 
 use std::path::Path;
+
+use amray::Error;
 
 use hdf5_reader::group::Group;
 use hdf5_reader::{Datatype, Hdf5File};
@@ -81,4 +85,58 @@ pub fn rewrite(src: &Path, dst: &Path, edit: impl Fn(Object) -> Option<Object>) 
         .encode(WriteOptions::default())
         .unwrap();
     std::fs::write(dst, bytes).unwrap();
+}
+
+/// An edit of [`rewrite`].
+pub type Edit = Box<dyn Fn(Object) -> Option<Object>>;
+
+/// How a test opens a file and reads all of it; the first error.
+pub type OpenAndRead = fn(&Path) -> Result<(), Error>;
+
+/// The message of a `Format` error about `path`, inside an `InPatch` or not.
+fn format_message(e: &Error, path: &Path) -> String {
+    match e {
+        Error::Format { path: p, what } if p == path => what.clone(),
+        Error::InPatch { cause, .. } => format_message(cause, path),
+        other => panic!("{}: not a Format error about it: {other:?}", path.display()),
+    }
+}
+
+/// A copy of `src` at `dst`, rewritten without edits, opens and reads: what breaks the
+/// edited copies is their edit.
+pub fn check_unchanged(src: &Path, dst: &Path, open: OpenAndRead) {
+    rewrite(src, dst, Some);
+    open(dst).unwrap();
+}
+
+/// `src` cut to half its length at `dst` is `Truncated`, naming `dst`.
+pub fn check_truncated(src: &Path, dst: &Path, open: OpenAndRead) {
+    let bytes = std::fs::read(src).unwrap();
+    std::fs::write(dst, &bytes[..bytes.len() / 2]).unwrap();
+    let e = open(dst).unwrap_err();
+    assert!(
+        matches!(&e, Error::Truncated { path, len, needed, .. } if path == dst && len < needed),
+        "{e:?}"
+    );
+}
+
+/// Each case `(name, edit, words)`: `src` edited and written to `dst(name)` gives a
+/// `Format` error about that file whose message holds every one of `words`.
+pub fn check_cases(
+    src: &Path,
+    dst: impl Fn(&str) -> std::path::PathBuf,
+    open: OpenAndRead,
+    cases: Vec<(&str, Edit, &[&str])>,
+) {
+    for (name, edit, words) in cases {
+        let path = dst(name);
+        rewrite(src, &path, edit);
+        let e = open(&path).unwrap_err();
+        let what = format_message(&e, &path);
+        for w in words {
+            assert!(what.contains(w), "{name}: {w:?} not in {what:?}");
+        }
+        assert!(e.to_string().contains(name), "{name}: {e}");
+        println!("{name}: {e}");
+    }
 }

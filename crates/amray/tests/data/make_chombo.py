@@ -19,11 +19,11 @@ finer cells over it. Ghost cells hold -7, which no valid cell does: a reader tha
 does not cut them gives wrong sums.
 """
 
-import json
 import os
 
 import h5py
 import numpy as np
+from fixture_common import projection, projection_json, write_expected
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "chombo", "three_level")
@@ -178,50 +178,14 @@ def check_with_yt(path, grids):
             assert abs(v.sum() - e["sum"][n]) <= 1e-12 * abs(e["sum"][n]), (g, n)
             assert v[0] == e["first"][n] and v[1] == e["second"][n], (g, n)
             assert v[-1] == e["last"][n], (g, n)
-    return projection(ds, ("chombo", "density"))
-
-
-def projection(ds, field):
-    """yt's z projection of `field` on one pixel per finest cell."""
-    nx = int(ds.domain_dimensions[0]) * RATIO ** (len(LEVELS) - 1)
-    ny = int(ds.domain_dimensions[1]) * RATIO ** (len(LEVELS) - 1)
-    le, re = ds.domain_left_edge.d, ds.domain_right_edge.d
-    proj = ds.proj(field, "z")
-    frb = proj.to_frb(
-        (re[0] - le[0], "code_length"),
-        (nx, ny),
-        center=ds.domain_center,
-        height=(re[1] - le[1], "code_length"),
-    )
-    img = np.asarray(frb[field].d)
-    assert img.shape == (ny, nx), img.shape
+    refine = RATIO ** (len(LEVELS) - 1)
+    img = projection(ds, ("chombo", "density"), refine)
     # Rows along y from the lowest, columns along x: density grows by dx (x) and 2 dx
     # (y) per pixel, times the depth 0.5, away from the level-2 box.
-    dx = DX0 / RATIO ** (len(LEVELS) - 1)
-    depth = re[2] - le[2]
+    dx, depth = DX0 / refine, DOMAIN[2] * DX0
     assert np.isclose(img[0, 1] - img[0, 0], 1e-24 * dx * depth, rtol=1e-6)
     assert np.isclose(img[1, 0] - img[0, 0], 2e-24 * dx * depth, rtol=1e-6)
     return img
-
-
-def projection_json(img, field):
-    """Sum, max, row and column sums and a few pixels of yt's projection image."""
-    ny, nx = img.shape
-    rng = np.random.default_rng(19)
-    picks = [(int(rng.integers(nx)), int(rng.integers(ny))) for _ in range(48)]
-    return {
-        "field": field,
-        "axis": "z",
-        "about": "yt's ds.proj(field, 'z').to_frb over the whole domain at one pixel per "
-        "finest cell: image[row][col] with col along x and row along y, row 0 at the "
-        "lowest y (yt's FRB order); values in code_length * field units",
-        "shape": [ny, nx],
-        "sum": float(img.sum()),
-        "max": float(img.max()),
-        "row_sums": [float(s) for s in img.sum(axis=1)],
-        "col_sums": [float(s) for s in img.sum(axis=0)],
-        "samples": [[x, y, float(img[y, x])] for x, y in picks],
-    }
 
 
 def main():
@@ -258,13 +222,9 @@ def main():
         "leaf_cells": leaf_cells,
         "leaf_sum": leaf_sum,
         "grids": grids,
-        "projection": projection_json(img, "density"),
+        "projection": projection_json(img, "density", whole=False),
     }
-    with open(os.path.join(OUT, "expected.json"), "w") as f:
-        json.dump(doc, f, indent=1)
-        f.write("\n")
-    print(f"wrote {path} and expected.json; yt agrees")
-
+    write_expected(OUT, doc, path)
 
 if __name__ == "__main__":
     main()

@@ -23,11 +23,11 @@ centres, float32 as plotfiles store them; both are linear in each coordinate, so
 parent's values are also the means of its children's, as FLASH's restriction gives.
 """
 
-import json
 import os
 
 import h5py
 import numpy as np
+from fixture_common import projection, projection_json, write_expected
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "flash", "three_level")
@@ -217,44 +217,13 @@ def check_with_yt(path, grids):
             assert abs(v.sum() - e["sum"][n]) <= 1e-12 * abs(e["sum"][n]), (g, n)
             assert v[0] == e["first"][n] and v[1] == e["second"][n], (g, n)
             assert v[-1] == e["last"][n], (g, n)
-    return projection(ds, ("flash", "dens"), max(e["level"] for e in grids))
-
-
-def projection(ds, field, max_level):
-    """yt's z projection of `field` on one pixel per finest cell."""
-    nx = int(ds.domain_dimensions[0]) * 2**max_level
-    ny = int(ds.domain_dimensions[1]) * 2**max_level
-    le, re = ds.domain_left_edge.d, ds.domain_right_edge.d
-    frb = ds.proj(field, "z").to_frb(
-        (re[0] - le[0], "code_length"),
-        (nx, ny),
-        center=ds.domain_center,
-        height=(re[1] - le[1], "code_length"),
-    )
-    img = np.asarray(frb[field].d)
-    assert img.shape == (ny, nx), img.shape
+    img = projection(ds, ("flash", "dens"), 2 ** max(e["level"] for e in grids))
     # Rows along y from the lowest, columns along x (dens grows with x and 2y), in the
-    # root block that is not refined.
-    dx = (re[0] - le[0]) / nx
-    depth = re[2] - le[2]
+    # root block that is not refined: 4 finest pixels per cell of it.
+    dx = (DOMAIN_HI[0] - DOMAIN_LO[0]) / img.shape[1]
+    depth = DOMAIN_HI[2] - DOMAIN_LO[2]
     assert np.isclose(img[0, -1] - img[0, -2], 1e-24 * 4 * dx * depth, rtol=1e-5)
     return img
-
-
-def projection_json(img, field):
-    """The whole of yt's (small) projection image and its sum."""
-    ny, nx = img.shape
-    return {
-        "field": field,
-        "axis": "z",
-        "about": "yt's ds.proj(field, 'z').to_frb over the whole domain at one pixel per "
-        "finest cell: image[row][col] with col along x and row along y, row 0 at the "
-        "lowest y (yt's FRB order); values in code_length * field units",
-        "shape": [ny, nx],
-        "sum": float(img.sum()),
-        "max": float(img.max()),
-        "image": [[float(v) for v in row] for row in img],
-    }
 
 
 def main():
@@ -291,13 +260,9 @@ def main():
         "leaf_cells": leaf_cells,
         "leaf_sum": leaf_sum,
         "grids": grids,
-        "projection": projection_json(img, "dens"),
+        "projection": projection_json(img, "dens", whole=True),
     }
-    with open(os.path.join(OUT, "expected.json"), "w") as f:
-        json.dump(doc, f, indent=1)
-        f.write("\n")
-    print(f"wrote {path} and expected.json; yt agrees")
-
+    write_expected(OUT, doc, path)
 
 if __name__ == "__main__":
     main()
