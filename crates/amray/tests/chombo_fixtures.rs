@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use amray::io::enzo::temperature::{K_B, M_H};
 use amray::io::{self as amray_io, Format, chombo};
 use expected_json::expected_in;
-use hdf5_fixture::{check_grids, fixture_file, projection_vs_yt, same_f64};
+use hdf5_fixture::{check_grids, fixture_file, projection_vs_yt};
 
 fn fixture() -> (PathBuf, PathBuf) {
     fixture_file("chombo/three_level")
@@ -29,7 +29,7 @@ fn three_level_matches_expected() {
     let h = &out.hierarchy;
     assert_eq!(h.fields(), ["density", "pressure", "temperature"]);
     let fields = [("density", "density"), ("pressure", "pressure")];
-    check_grids(h, &expected_in(&dir), &fields, same_f64);
+    check_grids(h, &expected_in(&dir), &fields, false);
     assert_eq!(out.notes.len(), 1);
     assert!(
         out.notes[0].starts_with("temperature derived"),

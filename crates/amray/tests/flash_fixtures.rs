@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use amray::FieldArray;
 use amray::io::{self as amray_io, Format, flash};
 use expected_json::expected_in;
-use hdf5_fixture::{check_grids, fixture_file, projection_vs_yt, same_f32};
+use hdf5_fixture::{check_grids, fixture_file, projection_vs_yt};
 
 fn fixture() -> (PathBuf, PathBuf) {
     fixture_file("flash/three_level")
@@ -30,7 +30,7 @@ fn three_level_matches_expected() {
     assert_eq!(h.fields(), ["density", "temperature"]);
     assert_eq!(out.variables, ["dens", "temp"]);
     let fields = [("dens", "density"), ("temp", "temperature")];
-    check_grids(h, &expected_in(&dir), &fields, same_f32);
+    check_grids(h, &expected_in(&dir), &fields, true);
     for f in 0..2 {
         let data = h.read_field_native(0, 0, f).unwrap();
         assert!(matches!(data, FieldArray::F32(_)), "stored as <f4");

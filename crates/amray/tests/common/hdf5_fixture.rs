@@ -20,19 +20,21 @@ use super::grid_cover::{patch_indices, uncovered};
 const SUM_TOLERANCE: f64 = 1e-12;
 
 /// Single values of f32 data: equal once rounded to f32 (the JSON has enough digits).
-pub fn same_f32(a: f64, b: f64) -> bool {
+fn same_f32(a: f64, b: f64) -> bool {
     a as f32 == b as f32
 }
 
 /// Single values of f64 data: equal but for the last bit, since serde_json's parsing
 /// of a float is not always correctly rounded.
-pub fn same_f64(a: f64, b: f64) -> bool {
+fn same_f64(a: f64, b: f64) -> bool {
     (a - b).abs() <= 2.0 * f64::EPSILON * b.abs()
 }
 
 /// Check `h` against `e`; `fields` pairs each expected field with the hierarchy's name
-/// for it. Single values must agree as `same` says ([`same_f32`], [`same_f64`]).
-pub fn check_grids(h: &Hierarchy, e: &Value, fields: &[(&str, &str)], same: fn(f64, f64) -> bool) {
+/// for it. Single values must agree as [`same_f32`] says for f32 data, else as
+/// [`same_f64`] says.
+pub fn check_grids(h: &Hierarchy, e: &Value, fields: &[(&str, &str)], f32_data: bool) {
+    let same = if f32_data { same_f32 } else { same_f64 };
     assert_eq!(h.time(), e["time"].as_f64().unwrap());
     let g = h.geometry();
     assert_eq!(g.domain, IBox::new([0; 3], ints3(&e["domain"])));

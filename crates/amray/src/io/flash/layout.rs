@@ -258,8 +258,8 @@ fn place(
     });
     let mut patches = vec![Vec::new(); top as usize];
     let mut blocks = vec![Vec::new(); top as usize];
-    for b in 0..levels.len() {
-        let l = (levels[b] - 1) as usize;
+    for (b, &level) in levels.iter().enumerate() {
+        let l = (level - 1) as usize;
         let mut lo = [0i64; 3];
         for a in 0..3 {
             let dx = dx0[a] / (1u64 << l) as f64;
