@@ -7,9 +7,11 @@
 
 pub mod athena;
 mod atomic;
+pub mod chombo;
 mod dataset;
 pub mod enzo;
 mod file;
+pub mod flash;
 mod ghost;
 mod hdf5;
 pub mod plotfile;
@@ -30,4 +32,8 @@ formats! {
     Enzo => enzo::EnzoReader,
     /// An Athena++ HDF5 output (`.athdf`), uniform Cartesian meshes.
     Athena => athena::AthenaReader,
+    /// A FLASH (PARAMESH) plotfile or checkpoint (`*_hdf5_plt_cnt_NNNN`, `*_hdf5_chk_NNNN`).
+    Flash => flash::FlashReader,
+    /// A Chombo HDF5 plotfile (`.hdf5` / `.h5` with `Chombo_global`, `level_N` groups).
+    Chombo => chombo::ChomboReader,
 }
