@@ -92,6 +92,7 @@ pub mod camera;
 mod error;
 pub mod hierarchy;
 pub mod image;
+pub mod info;
 pub mod io;
 pub mod optics;
 pub mod quality;

@@ -1,11 +1,11 @@
 //! `amray info`: what a dataset holds — levels, patches, cells, coverage, fields with
-//! their ranges, and bytes of field data — as text or one JSON object.
+//! their ranges, and bytes of field data — as text or one JSON object (the library's
+//! `amray::info::DatasetInfo`, which the Python module's `Hierarchy.info()` shares).
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use serde::Serialize;
 
-use amray::io::Dataset;
+use amray::info::DatasetInfo;
 
 use crate::dataset::{self, DatasetArgs, SynthArgs};
 
@@ -26,41 +26,6 @@ pub struct InfoArgs {
     gpu: bool,
 }
 
-#[derive(Serialize)]
-struct Info {
-    origin: String,
-    format: String,
-    notes: Vec<String>,
-    domain: [i64; 3],
-    prob_lo: [f64; 3],
-    prob_hi: [f64; 3],
-    time: f64,
-    centering: amray::Centering,
-    levels: Vec<LevelInfo>,
-    fields: Vec<FieldInfo>,
-    patches: usize,
-    field_bytes: u64,
-    seconds: f64,
-}
-
-#[derive(Serialize)]
-struct LevelInfo {
-    level: usize,
-    ratio_to_next: Option<i64>,
-    patches: usize,
-    cells: u64,
-    covered_fraction: f64,
-    dx: [f64; 3],
-}
-
-#[derive(Serialize)]
-struct FieldInfo {
-    name: String,
-    min: f64,
-    max: f64,
-    non_finite: u64,
-}
-
 /// Run `amray info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
     if args.gpu {
@@ -71,7 +36,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         anyhow::bail!("give a dataset path or --synth PRESET (or --gpu for the adapter)");
     }
     let ds = dataset::source(&args.data, &args.synth).open()?;
-    let info = collect(&ds, start)?;
+    let info = DatasetInfo::collect(&ds, start)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
     } else {
@@ -80,53 +45,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     Ok(())
 }
 
-fn collect(ds: &Dataset, start: std::time::Instant) -> Result<Info> {
-    let h = &ds.hierarchy;
-    let levels = h
-        .levels()
-        .iter()
-        .enumerate()
-        .map(|(l, lev)| LevelInfo {
-            level: l,
-            // Ratios are reported as one number, like yt and AMReX do, when isotropic.
-            ratio_to_next: lev.ratio_to_next().map(|r| r[0]),
-            patches: lev.patches().len(),
-            cells: lev.num_cells(),
-            covered_fraction: h.covered_fraction(l),
-            dx: lev.dx(),
-        })
-        .collect();
-    let mut fields = Vec::new();
-    for (i, name) in h.fields().iter().enumerate() {
-        let s = h
-            .field_stats(i)
-            .with_context(|| format!("reading field {name}"))?;
-        fields.push(FieldInfo {
-            name: name.clone(),
-            min: s.min,
-            max: s.max,
-            non_finite: s.non_finite,
-        });
-    }
-    let g = h.geometry();
-    Ok(Info {
-        origin: h.origin().to_string(),
-        format: ds.format_name().to_string(),
-        notes: ds.notes.clone(),
-        domain: g.domain.size(),
-        prob_lo: g.prob_lo,
-        prob_hi: g.prob_hi,
-        time: h.time(),
-        centering: h.centering(),
-        levels,
-        fields,
-        patches: h.num_patches(),
-        field_bytes: h.field_bytes(4),
-        seconds: start.elapsed().as_secs_f64(),
-    })
-}
-
-fn print_text(info: &Info) {
+fn print_text(info: &DatasetInfo) {
     let [nx, ny, nz] = info.domain;
     println!("dataset   {}", info.origin);
     println!("format: {}", info.format);
