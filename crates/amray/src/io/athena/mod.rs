@@ -16,7 +16,7 @@
 //! hierarchy, the kD-tree partition and every renderer about levels with holes (where the
 //! finer level is authoritative), the reader rebuilds each refined block as a patch of its
 //! level whose values are the volume average of its children, computed lazily when read
-//! ([`source`]). The result keeps every invariant amray's hierarchy has (each level covers
+//! (`source`). The result keeps every invariant amray's hierarchy has (each level covers
 //! its finer levels, proper nesting, level 0 covers the domain), so the partition, bricks
 //! and all renderers are unchanged; the averaged cells are always refined, so they never
 //! become blocks of the partition and an image is made of the stored cells only. They

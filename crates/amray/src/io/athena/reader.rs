@@ -62,7 +62,7 @@ pub fn read(path: &Path) -> Result<Dataset> {
             fields.push(FieldKind::Temperature { press, rho, factor });
             notes.push(format!(
                 "temperature derived: mu m_H press / (rho k_B) with mu = {DEFAULT_MU}, \
-                 m_H = {M_H} g, k_B = {K_B} erg/K, taking the code units as CGS (press in \
+                 m_H = {M_H:e} g, k_B = {K_B:e} erg/K, taking the code units as CGS (press in \
                  erg/cm^3, rho in g/cm^3: yt's default for Athena++), so in K; a refined \
                  block's from its averaged press and rho"
             ));
