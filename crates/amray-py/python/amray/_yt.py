@@ -46,11 +46,80 @@ def _readable(array):
     return a.astype(np.float64)
 
 
+def _subtract(box, cut):
+    """The boxes covering ``box`` less ``cut`` (each a ``(lo, hi)`` pair of lists)."""
+    lo, hi = list(box[0]), list(box[1])
+    clo = [max(a, b) for a, b in zip(lo, cut[0])]
+    chi = [min(a, b) for a, b in zip(hi, cut[1])]
+    if any(a >= b for a, b in zip(clo, chi)):
+        return [box]
+    out = []
+    for d in range(3):
+        if lo[d] < clo[d]:
+            h2 = hi[:]
+            h2[d] = clo[d]
+            out.append((lo[:], h2))
+            lo[d] = clo[d]
+        if chi[d] < hi[d]:
+            l2 = lo[:]
+            l2[d] = chi[d]
+            out.append((l2, hi[:]))
+            hi[d] = chi[d]
+    return out
+
+
+def _average_down(fine, piece, ratio):
+    """The arrays of ``fine`` (a patch) averaged onto ``piece``, a box of the next
+    coarser level inside ``fine``'s coarsened box."""
+    (_, flo, _, arrays), (plo, phi) = fine, piece
+    n = [b - a for a, b in zip(plo, phi)]
+    off = [a * r - f for a, r, f in zip(plo, ratio, flo)]
+    out = []
+    for a in arrays:
+        sub = a[off[0]:off[0] + n[0] * ratio[0], off[1]:off[1] + n[1] * ratio[1],
+                off[2]:off[2] + n[2] * ratio[2]]
+        m = sub.reshape(n[0], ratio[0], n[1], ratio[1], n[2], ratio[2])
+        out.append(m.mean(axis=(1, 3, 5), dtype=np.float64).astype(a.dtype))
+    return out
+
+
+def _cover_coarse_levels(patches, ratios):
+    """Add, where a level's grids do not cover the region of a finer grid (yt's
+    Athena++ index holds the leaf meshblocks only), patches averaged down from the finer
+    grid, finest level first, so that every level covers the next as amray's hierarchy
+    requires (as amray's own Athena++ reader does). Grids that already nest are left as
+    they are; a fine grid not aligned to the ratio is left for the library to refuse."""
+    nlevels = len(ratios) + 1
+    for level in range(nlevels - 1, 0, -1):
+        r = ratios[level - 1]
+        coarse = [(p[1], p[2]) for p in patches if p[0] == level - 1]
+        clo = np.array([b[0] for b in coarse], dtype=np.int64).reshape(-1, 3)
+        chi = np.array([b[1] for b in coarse], dtype=np.int64).reshape(-1, 3)
+        added = []
+        for fine in [p for p in patches if p[0] == level]:
+            _, lo, hi, _ = fine
+            if any(a % q or b % q for a, b, q in zip(lo, hi, r)):
+                continue
+            box = ([a // q for a, q in zip(lo, r)], [b // q for b, q in zip(hi, r)])
+            near = np.all((clo < box[1]) & (chi > box[0]), axis=1) if len(clo) else []
+            pieces = [box]
+            for k in np.flatnonzero(near):
+                pieces = [q for p in pieces for q in _subtract(p, coarse[k])]
+            for p in added:
+                pieces = [q for piece in pieces for q in _subtract(piece, (p[1], p[2]))]
+            for piece in pieces:
+                added.append((level - 1, piece[0], piece[1], _average_down(fine, piece, r)))
+        patches.extend(added)
+    return patches
+
+
 def from_yt(ds, fields=None):
     """A ``Hierarchy`` of the grids of yt dataset ``ds`` (any grid-based index: Enzo,
     AMReX, Chombo, FLASH, Athena++, ``yt.load_amr_grids``) with ``fields`` (yt field
     names or keys; default ``ds.field_list``). Each grid becomes a patch at its level
-    with its index box in that level's cells; its field arrays are read through yt."""
+    with its index box in that level's cells; its field arrays are read through yt.
+    Where a level does not cover a finer grid (Athena++ stores only the leaves), the
+    coarse patches are made by averaging the finer grid down."""
     return _from_yt(ds, fields)[0]
 
 
@@ -83,6 +152,7 @@ def _from_yt(ds, fields):
         units = [str(v.units) for v in values]
         arrays = [_readable(v.d) for v in values]
         patches.append((int(g.Level), lo, hi, arrays))
+    patches = _cover_coarse_levels(patches, ratios)
     time = float(ds.current_time.to("code_time").d) if ds.current_time is not None else 0.0
     h = _amray.from_grids(f"yt:{ds}", list(dle), list(dre), dims, ratios, names,
                           patches, time)
