@@ -13,7 +13,7 @@ use serde_json::Value;
 
 #[path = "common/expected_json.rs"]
 mod expected_json;
-use expected_json::{expected_in, floats3, ints3};
+use expected_json::{check_header, expected_in, floats3, ints3};
 #[path = "common/grid_cover.rs"]
 mod grid_cover;
 use grid_cover::{patch_indices, uncovered};
@@ -58,19 +58,9 @@ fn check_output(dir: &Path, e: &Value, derived: &[&str]) -> EnzoOutput {
         .map(|d| d.name.as_str())
         .collect();
     assert_eq!(names, derived);
-    assert_eq!(h.time(), e["time"].as_f64().unwrap());
+    check_header(h, e);
     let g = h.geometry();
-    assert_eq!(g.domain, IBox::new([0; 3], ints3(&e["domain"])));
-    assert_eq!(g.prob_lo, floats3(&e["domain_left_edge"]));
-    assert_eq!(g.prob_hi, floats3(&e["domain_right_edge"]));
-    let max_level = e["max_level"].as_u64().unwrap() as usize;
-    assert_eq!(h.levels().len(), max_level + 1);
-    let r = e["refine_by"].as_i64().unwrap();
-    for lev in &h.levels()[..max_level] {
-        assert_eq!(lev.ratio_to_next(), Some([r; 3]));
-    }
     let grids = e["grids"].as_array().unwrap();
-    assert_eq!(h.num_patches() as u64, e["num_grids"].as_u64().unwrap());
     let stored = e["fields"].as_array().unwrap().len();
     let mut leaf_cells = 0;
     let mut leaf_sum = vec![0.0; stored];

@@ -12,7 +12,7 @@ use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::{Hierarchy, IBox};
 use serde_json::Value;
 
-use super::expected_json::{expected_in, floats3, ints3};
+use super::expected_json::{check_header, expected_in, floats3, ints3};
 use super::grid_cover::{patch_indices, uncovered};
 
 /// Sums in f64 depend on the order of summation (the scripts used numpy's pairwise
@@ -35,19 +35,9 @@ fn same_f64(a: f64, b: f64) -> bool {
 /// [`same_f64`] says.
 pub fn check_grids(h: &Hierarchy, e: &Value, fields: &[(&str, &str)], f32_data: bool) {
     let same = if f32_data { same_f32 } else { same_f64 };
-    assert_eq!(h.time(), e["time"].as_f64().unwrap());
+    check_header(h, e);
     let g = h.geometry();
-    assert_eq!(g.domain, IBox::new([0; 3], ints3(&e["domain"])));
-    assert_eq!(g.prob_lo, floats3(&e["domain_left_edge"]));
-    assert_eq!(g.prob_hi, floats3(&e["domain_right_edge"]));
-    let max_level = e["max_level"].as_u64().unwrap() as usize;
-    assert_eq!(h.levels().len(), max_level + 1);
-    let r = e["refine_by"].as_i64().unwrap();
-    for lev in &h.levels()[..max_level] {
-        assert_eq!(lev.ratio_to_next(), Some([r; 3]));
-    }
     let grids = e["grids"].as_array().unwrap();
-    assert_eq!(h.num_patches() as u64, e["num_grids"].as_u64().unwrap());
     let mut leaf_cells = 0;
     let mut leaf_sum = vec![0.0; fields.len()];
     for (n, (eg, (l, p))) in grids.iter().zip(patch_indices(grids)).enumerate() {
