@@ -103,6 +103,18 @@ impl Default for RayState {
 }
 
 impl RayState {
+    /// This state in front of `back` (sort-last compositing of partial images, each
+    /// integrated from the identity over its own stretch of the ray):
+    /// `L = L_f + T_f L_b`, `T = T_f T_b` per channel.
+    #[inline]
+    pub fn over(&self, back: &RayState) -> RayState {
+        RayState {
+            radiance: [0, 1, 2]
+                .map(|c| self.radiance[c] + self.transmittance[c] * back.radiance[c]),
+            transmittance: [0, 1, 2].map(|c| self.transmittance[c] * back.transmittance[c]),
+        }
+    }
+
     /// Cross a segment of length `dt` with constant emission and extinction:
     /// `L += T ε (1 − e^{−κ Δ}) / κ` (→ `T ε Δ` as κ → 0) and `T *= e^{−κ Δ}`.
     #[inline(always)]

@@ -2,16 +2,20 @@
 //! index that fall back to coarser levels: what ghost layers and dangling nodes are
 //! filled from.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use crate::hierarchy::BoxIndex;
 use crate::{Centering, Hierarchy, IBox, Result};
 
-/// A field's data on all patches of a hierarchy, plus per-level patch indices.
+/// A field's data on the patches of a hierarchy, plus per-level patch indices. Loaded
+/// whole, it holds every patch; for an out-of-core region it holds the patches the
+/// region's bricks read (see [`LevelData::needed`]) and empty arrays elsewhere.
 pub struct LevelData<'h> {
     pub(super) h: &'h Hierarchy,
-    pub(super) values: Vec<Vec<Vec<f32>>>,
-    pub(super) index: Vec<BoxIndex>,
+    pub(super) values: Vec<Vec<Arc<Vec<f32>>>>,
+    pub(super) index: Arc<Vec<BoxIndex>>,
 }
 
 impl<'h> LevelData<'h> {
@@ -24,16 +28,95 @@ impl<'h> LevelData<'h> {
             .map(|(l, lev)| {
                 (0..lev.patches().len())
                     .into_par_iter()
-                    .map(|p| h.read_field_native(l, p, field).map(|a| a.into_f32()))
+                    .map(|p| {
+                        h.read_field_native(l, p, field)
+                            .map(|a| Arc::new(a.into_f32()))
+                    })
                     .collect::<Result<Vec<_>>>()
             })
             .collect::<Result<Vec<_>>>()?;
-        let index = h
-            .levels()
+        Ok(LevelData {
+            h,
+            values,
+            index: LevelData::indexes(h),
+        })
+    }
+
+    /// The per-level patch indices of `h`, to share between partial loads.
+    pub fn indexes(h: &Hierarchy) -> Arc<Vec<BoxIndex>> {
+        Arc::new(
+            h.levels()
+                .iter()
+                .map(|lev| BoxIndex::new(&lev.patches().iter().map(|p| p.bx).collect::<Vec<_>>()))
+                .collect(),
+        )
+    }
+
+    /// A partial load: `values[l][p]` for the patches given, empty arrays elsewhere. The
+    /// caller gives at least the patches [`LevelData::needed`] names for the blocks it
+    /// builds bricks of.
+    pub fn partial(
+        h: &'h Hierarchy,
+        index: Arc<Vec<BoxIndex>>,
+        values: Vec<Vec<Arc<Vec<f32>>>>,
+    ) -> LevelData<'h> {
+        LevelData { h, values, index }
+    }
+
+    /// The patches `(level, patch)` the brick of block `b` (with `ghost` ghost cells)
+    /// reads: the block's level around its samples, and, where those are not all stored
+    /// there (or for vertex data, whose dangling nodes read coarser levels), every coarser
+    /// level around the coarse cells that interpolation reaches. A superset of what
+    /// [`LevelData::cell_value`] and [`LevelData::vertex_value`] look up.
+    pub fn needed(
+        h: &Hierarchy,
+        index: &[BoxIndex],
+        b: &crate::partition::Block,
+        ghost: i64,
+    ) -> Vec<(usize, usize)> {
+        let l = b.level as usize;
+        let samples = match h.centering() {
+            Centering::Cell => b.bx.grow(ghost),
+            Centering::Vertex => IBox::new(b.bx.lo, b.bx.hi.map(|v| v + 1)),
+        };
+        let widen = |_: usize, q: IBox| match h.centering() {
+            Centering::Cell => q,
+            Centering::Vertex => IBox::new(q.lo.map(|v| v - 1), q.hi.map(|v| v + 1)),
+        };
+        let same = index[l].candidates(&widen(l, samples));
+        let mut out: Vec<(usize, usize)> = same.iter().map(|&p| (l, p)).collect();
+        let inside = samples.intersect(&h.levels()[l].domain());
+        let covered: u64 = same
             .iter()
-            .map(|lev| BoxIndex::new(&lev.patches().iter().map(|p| p.bx).collect::<Vec<_>>()))
-            .collect();
-        Ok(LevelData { h, values, index })
+            .map(|&p| {
+                h.levels()[l].patches()[p]
+                    .bx
+                    .intersect(&inside)
+                    .num_cells()
+                    .unwrap_or(0)
+            })
+            .sum();
+        let all_stored =
+            h.centering() == Centering::Cell && covered == inside.num_cells().unwrap_or(0);
+        if l == 0 || all_stored {
+            return out;
+        }
+        let mut bx = inside;
+        for coarse in (0..l).rev() {
+            let r = h.levels()[coarse].ratio_to_next().unwrap_or([1; 3]);
+            let dom = h.levels()[coarse].domain();
+            bx = IBox::new(
+                [0, 1, 2].map(|a| (bx.lo[a].div_euclid(r[a]) - 1).max(dom.lo[a])),
+                [0, 1, 2].map(|a| ((bx.hi[a] - 1).div_euclid(r[a]) + 2).min(dom.hi[a])),
+            );
+            out.extend(
+                index[coarse]
+                    .candidates(&widen(coarse, bx))
+                    .into_iter()
+                    .map(|p| (coarse, p)),
+            );
+        }
+        out
     }
 
     /// The values of patch `p` of level `l`, x fastest, as read.

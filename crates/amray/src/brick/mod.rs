@@ -16,6 +16,8 @@ pub use histogram::{Histogram, MAX_BINS};
 pub use level_data::LevelData;
 pub use macrocell::{MACRO_SHIFT, MacroGrid};
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use crate::optics::ValueSpace;
@@ -45,10 +47,12 @@ impl Brick {
     }
 }
 
-/// Bricks of every block of a partition, for one field.
+/// Bricks of every block of a partition, for one field. Bricks are shared, so that an
+/// out-of-core renderer can assemble a region's set from its cache without copying
+/// samples; a brick a set does not hold has its summary only (no values).
 #[derive(Clone, Debug)]
 pub struct Bricks {
-    bricks: Vec<Brick>,
+    bricks: Vec<Arc<Brick>>,
     ghost: i64,
     centering: Centering,
     data_range: [f64; 2],
@@ -74,10 +78,7 @@ impl Bricks {
         let bricks = part
             .blocks()
             .par_iter()
-            .map(|b| match h.centering() {
-                Centering::Cell => cell_brick(&data, b, ghost),
-                Centering::Vertex => vertex_brick(&data, b),
-            })
+            .map(|b| Arc::new(block_brick(&data, b, ghost)))
             .collect();
         let data_range = data
             .values
@@ -107,7 +108,7 @@ impl Bricks {
         let bricks = self
             .bricks
             .par_iter()
-            .map(|b| finish(b.samples, b.values.iter().map(|&v| space.map(v)).collect()))
+            .map(|b| Arc::new(b.mapped(space)))
             .collect();
         Bricks {
             bricks,
@@ -136,8 +137,34 @@ impl Bricks {
     }
 
     /// All bricks, in block order.
-    pub fn all(&self) -> &[Brick] {
+    pub fn all(&self) -> &[Arc<Brick>] {
         &self.bricks
+    }
+
+    /// These bricks with some replaced by `(block, brick)` (a region's loaded bricks over
+    /// the summaries of the rest).
+    pub(crate) fn with_replaced(&self, bricks: Vec<(u32, Arc<Brick>)>) -> Bricks {
+        let mut out = self.clone();
+        for (b, brick) in bricks {
+            out.bricks[b as usize] = brick;
+        }
+        out
+    }
+
+    /// Bricks assembled from shared ones (an out-of-core region's set), with the
+    /// layout's ghost layer, centering and the field's data range.
+    pub(crate) fn from_shared(
+        bricks: Vec<Arc<Brick>>,
+        ghost: i64,
+        centering: Centering,
+        data_range: [f64; 2],
+    ) -> Bricks {
+        Bricks {
+            bricks,
+            ghost,
+            centering,
+            data_range,
+        }
     }
 
     /// Ghost cells around each cell-centred brick.
@@ -148,6 +175,42 @@ impl Bricks {
     /// Where the samples sit.
     pub fn centering(&self) -> Centering {
         self.centering
+    }
+}
+
+impl Brick {
+    /// The same brick with every value mapped into `space` (ranges recomputed).
+    pub fn mapped(&self, space: ValueSpace) -> Brick {
+        finish(
+            self.samples,
+            self.values.iter().map(|&v| space.map(v)).collect(),
+        )
+    }
+
+    /// The brick without its values: its box, range and macrocell ranges, which is
+    /// what classification needs (an out-of-core renderer keeps these for every block).
+    pub fn summary(&self) -> Brick {
+        Brick {
+            samples: self.samples,
+            values: Vec::new(),
+            min: self.min,
+            max: self.max,
+            macros: self.macros.clone(),
+        }
+    }
+
+    /// Bytes of its sample values.
+    pub fn value_bytes(&self) -> u64 {
+        (self.values.len() * std::mem::size_of::<f32>()) as u64
+    }
+}
+
+/// The brick of block `b` from `data` (which must hold every patch the block's samples
+/// and ghost layer are read from).
+pub(crate) fn block_brick(data: &LevelData, b: &Block, ghost: i64) -> Brick {
+    match data.h.centering() {
+        Centering::Cell => cell_brick(data, b, ghost),
+        Centering::Vertex => vertex_brick(data, b),
     }
 }
 

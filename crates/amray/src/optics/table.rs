@@ -9,7 +9,7 @@ use crate::Result;
 /// The space sampled values are in when the optics see them. Log-scaled transfer
 /// functions sample `log10` of the field, interpolated in log space as yt does, so the
 /// renderer maps its bricks once instead of taking a logarithm per sample.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ValueSpace {
     /// The field's own values.
     Linear,

@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 
 use super::classes::ClassCache;
 use super::cpu::{self, Classification, Volume};
+use super::resident::{self, BrickStore, Residency, ResidencyStats};
 use super::{RenderOptions, RenderStats};
 use crate::brick::{Bricks, Histogram};
 use crate::camera::Camera;
@@ -22,8 +23,11 @@ pub struct CpuRenderer {
     partition: Partition,
     /// The field projection and colormap transfer functions render.
     field: usize,
-    /// Per field: bricks of its own values and of their `log10`, made on first use.
+    /// Per field: bricks of its own values and of their `log10`, made on first use (under
+    /// a memory budget, their value-free summaries).
     cache: Vec<[OnceLock<Bricks>; 2]>,
+    /// Under a memory budget or for a share: where bricks are made on demand.
+    store: Option<BrickStore>,
     /// Which parts of the bricks recent transfer functions make invisible.
     classes: ClassCache,
     domain_length: f64,
@@ -36,16 +40,33 @@ pub struct CpuRenderer {
 impl CpuRenderer {
     /// Build the partition of `h` and the bricks of field `field`.
     pub fn new(h: &Hierarchy, field: &str) -> Result<CpuRenderer> {
+        CpuRenderer::with_residency(h, field, Residency::default())
+    }
+
+    /// [`CpuRenderer::new`] with the bricks resident as `residency` says: all in memory,
+    /// or made on demand under a memory budget (then only value-free summaries of every
+    /// brick are built here), or for one share of the domain.
+    pub fn with_residency(h: &Hierarchy, field: &str, residency: Residency) -> Result<CpuRenderer> {
         let index = h.field_index(field)?;
         let start = std::time::Instant::now();
         let partition = Partition::build(h);
         let partition_seconds = start.elapsed().as_secs_f64();
         let domain_length = h.geometry().extent().into_iter().fold(0.0, f64::max);
+        let store = match (&residency.memory_budget, &residency.share) {
+            (None, None) => None,
+            (budget, share) => Some(BrickStore::new(
+                h,
+                &partition,
+                budget.map_or(u64::MAX, |b| b.get()),
+                share.clone(),
+            )),
+        };
         let mut r = CpuRenderer {
             hierarchy: h.clone(),
             partition,
             field: index,
             cache: h.fields().iter().map(|_| Default::default()).collect(),
+            store,
             classes: ClassCache::default(),
             domain_length,
             partition_seconds,
@@ -79,6 +100,12 @@ impl CpuRenderer {
         if let Some(b) = slot(space).get() {
             return Ok(b);
         }
+        if let Some(store) = &self.store {
+            let [linear, log] = store.summaries(&self.hierarchy, &self.partition, field)?;
+            let _ = slot(ValueSpace::Linear).set(linear);
+            let _ = slot(ValueSpace::Log10).set(log);
+            return Ok(slot(space).get().expect("just set"));
+        }
         let linear = match slot(ValueSpace::Linear).get() {
             Some(b) => b,
             None => {
@@ -107,6 +134,13 @@ impl CpuRenderer {
         bins: usize,
     ) -> Result<Histogram> {
         let index = self.hierarchy.field_index(field)?;
+        if self.store.is_some() {
+            return Err(crate::Error::InvalidScene {
+                what: "the histogram of a field needs its bricks in memory; it is not \
+                       counted under a memory budget"
+                    .into(),
+            });
+        }
         let bricks = self.field_bricks(index, ValueSpace::Linear)?;
         let tf = TransferFunction::Colormap(ColormapTf {
             scale,
@@ -157,6 +191,39 @@ impl CpuRenderer {
         self.field_bricks(field, optics.secondary_space()?).ok()
     }
 
+    /// The (field, value space) of each brick set `optics` samples: the first, and the
+    /// second for optics of two fields.
+    pub(super) fn sampled(&self, optics: &Optics) -> Vec<(usize, ValueSpace)> {
+        let mut out = vec![self.primary(optics).0];
+        if let Optics::Physical(p) = optics
+            && let (Ok(f), Some(space)) = (
+                self.hierarchy.field_index(p.temperature_field()),
+                optics.secondary_space(),
+            )
+        {
+            out.push((f, space));
+        }
+        out
+    }
+
+    /// True when bricks are made on demand (a memory budget or a share): then the
+    /// bricks this renderer hands out are summaries without values.
+    pub fn is_out_of_core(&self) -> bool {
+        self.store.is_some()
+    }
+
+    /// What the out-of-core store has read and held (`None` in memory).
+    pub fn residency_stats(&self) -> Option<ResidencyStats> {
+        let store = self.store.as_ref()?;
+        let (resident, peak_resident) = store.resident();
+        Some(ResidencyStats {
+            bytes_read: store.bytes_read(),
+            resident,
+            peak_resident,
+            budget: store.budget(),
+        })
+    }
+
     fn primary_field(&self, optics: &Optics) -> usize {
         match optics {
             Optics::Physical(p) => self
@@ -204,6 +271,9 @@ impl CpuRenderer {
     ) -> Result<(Image, RenderStats)> {
         opts.check()?;
         let frame = camera.frame(width, height)?;
+        if let Some(store) = &self.store {
+            return resident::render_regions(self, store, &frame, optics, opts, progress);
+        }
         let volume = self.volume(optics)?;
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
     }

@@ -32,6 +32,6 @@ mod volume;
 
 pub(crate) use ray::ray_origin;
 pub use ray::{cast, integrate_ray};
-pub use tiles::{packet_kernel_name, render, render_with_progress};
+pub use tiles::{packet_kernel_name, render, render_pass, render_with_progress};
 pub(in crate::render) use volume::Classification;
 pub use volume::Volume;

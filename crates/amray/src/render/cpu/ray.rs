@@ -23,6 +23,38 @@ pub fn cast(
     integrate_ray(volume, opts, o, d, 0.0, f64::INFINITY, counters)
 }
 
+/// [`cast`] continued from `ray` (its state after the blocks met before), visiting only
+/// the kD nodes that `skip` does not mark. A ray already opaque is returned unchanged,
+/// as the whole-tree traversal would have stopped it.
+pub(in crate::render) fn cast_from(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    (o, d): ([f64; 3], [f64; 3]),
+    skip: &[bool],
+    mut ray: RayState,
+    counters: &mut (u64, u64),
+) -> RayState {
+    let stop_below = (1.0 - opts.termination) as f32;
+    if ray.max_transmittance() < stop_below {
+        return ray;
+    }
+    let o = ray_origin(volume.partition, frame, o, d);
+    let part = volume.partition;
+    part.traverse_pruned(o, d, 0.0, f64::INFINITY, skip, |b, t0, t1| {
+        let visit = Visit {
+            block: b as usize,
+            t0,
+            t1,
+        };
+        let (taken, skipped) = march(volume, opts, &visit, o, d, &mut ray);
+        counters.0 += taken;
+        counters.1 += skipped;
+        ray.max_transmittance() >= stop_below
+    });
+    ray
+}
+
 /// Where a camera ray starts: at the eye for perspective, and moved back along `d` for
 /// orthographic rays, so that they see the whole domain along the view.
 pub(crate) fn ray_origin(

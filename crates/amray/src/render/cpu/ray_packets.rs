@@ -93,16 +93,50 @@ pub(super) fn cast_packet(
     scratch: &mut PacketScratch,
     counters: &mut (u64, u64),
 ) -> [RayState; PACKET] {
-    debug_assert!(pixels.len() <= PACKET);
-    // SAFETY: ray packets run only where the CPU has AVX2 (see `render_tile`).
-    let rays = unsafe { camera_rays(volume, frame, pixels) };
-    let lanes = ((1u32 << pixels.len()) - 1) as LaneMask;
-    let mut state = LaneRays::new();
     let pruned: &[bool] = if opts.skip_empty {
         &volume.classes.pruned
     } else {
         &[]
     };
+    let fresh = [RayState::default(); PACKET];
+    cast_packet_from(
+        volume,
+        frame,
+        opts,
+        pixels,
+        (pruned, &fresh),
+        scratch,
+        counters,
+    )
+}
+
+/// [`cast_packet`] continued from the states `from` (one per pixel, after the blocks met
+/// before), visiting only the kD nodes that `skip` does not mark. Lanes already opaque
+/// are returned unchanged.
+pub(super) fn cast_packet_from(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    pixels: &[(u32, u32)],
+    (pruned, from): (&[bool], &[RayState; PACKET]),
+    scratch: &mut PacketScratch,
+    counters: &mut (u64, u64),
+) -> [RayState; PACKET] {
+    debug_assert!(pixels.len() <= PACKET);
+    // SAFETY: ray packets run only where the CPU has AVX2 (see `render_tile`).
+    let rays = unsafe { camera_rays(volume, frame, pixels) };
+    let stop_below = (1.0 - opts.termination) as f32;
+    let mut state = LaneRays::new();
+    let mut lanes: LaneMask = 0;
+    for (k, ray) in from.iter().enumerate().take(pixels.len()) {
+        state.set(k, ray);
+        if ray.max_transmittance() >= stop_below {
+            lanes |= 1 << k;
+        }
+    }
+    if lanes == 0 {
+        return *from;
+    }
     let range = (0.0, f64::INFINITY);
     let PacketScratch {
         stack,

@@ -7,12 +7,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::Volume;
-use super::ray::cast;
+use super::ray::{cast, cast_from};
 #[cfg(target_arch = "x86_64")]
 use super::ray_packets;
 use crate::Image;
 use crate::camera::Frame;
 use crate::integrator::RayState;
+use crate::render::regions::PixelRect;
 use crate::render::{RenderOptions, RenderStats};
 
 /// Tile side in pixels.
@@ -100,6 +101,114 @@ pub(in crate::render) fn render_tiles(
     }
     stats.seconds = start.elapsed().as_secs_f64();
     (Image::from_parts(w, h, radiance, transmittance), stats)
+}
+
+/// One pass of a frame drawn region by region: continue the rays of `states` (one per
+/// pixel of `frame`, row by row) through the kD nodes `skip` does not mark, for the tiles
+/// that meet `rect`. Passes over regions in the view's order give the image of one
+/// whole-tree render bit for bit: each ray meets the same blocks with the same
+/// intervals, in the same order, and stops where it would have stopped.
+pub fn render_pass(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    skip: &[bool],
+    rect: PixelRect,
+    states: &mut [RayState],
+) -> RenderStats {
+    let start = std::time::Instant::now();
+    let w = frame.width();
+    debug_assert_eq!(states.len(), w as usize * frame.height() as usize);
+    let (tx0, ty0) = (rect.x0 / TILE, rect.y0 / TILE);
+    let (tx1, ty1) = (rect.x1.div_ceil(TILE), rect.y1.div_ceil(TILE));
+    let tiles_x = tx1 - tx0;
+    let shared: &[RayState] = states;
+    let tiles: Vec<(u32, u32, Vec<RayState>, u64, u64)> = (0..tiles_x * (ty1 - ty0))
+        .into_par_iter()
+        .map(|t| {
+            let (x0, y0) = ((tx0 + t % tiles_x) * TILE, (ty0 + t / tiles_x) * TILE);
+            let (out, samples, skipped) = pass_tile(volume, frame, opts, skip, shared, x0, y0);
+            (x0, y0, out, samples, skipped)
+        })
+        .collect();
+    let mut stats = RenderStats::default();
+    for (x0, y0, out, samples, skipped) in tiles {
+        let tw = TILE.min(w - x0) as usize;
+        for (i, s) in out.into_iter().enumerate() {
+            let (x, y) = (x0 as usize + i % tw, y0 as usize + i / tw);
+            states[y * w as usize + x] = s;
+        }
+        stats.samples += samples;
+        stats.skipped += skipped;
+    }
+    stats.seconds = start.elapsed().as_secs_f64();
+    stats
+}
+
+/// [`render_tile`] continued from `states` and restricted by `skip`.
+fn pass_tile(
+    volume: &Volume,
+    frame: &Frame,
+    opts: &RenderOptions,
+    skip: &[bool],
+    states: &[RayState],
+    x0: u32,
+    y0: u32,
+) -> (Vec<RayState>, u64, u64) {
+    let w = frame.width();
+    let x1 = (x0 + TILE).min(w);
+    let y1 = (y0 + TILE).min(frame.height());
+    let (tw, th) = (x1 - x0, y1 - y0);
+    let at = |x: u32, y: u32| states[y as usize * w as usize + x as usize];
+    let mut out = Vec::with_capacity((tw * th) as usize);
+    let mut counters = (0u64, 0u64);
+    #[cfg(target_arch = "x86_64")]
+    if opts.kernel == crate::render::Kernel::Rays && std::is_x86_feature_detected!("avx2") {
+        let (pw, ph) = ray_packets::PACKET_SIZE;
+        out.resize((tw * th) as usize, RayState::default());
+        let mut pixels = Vec::with_capacity((pw * ph) as usize);
+        let mut scratch = ray_packets::PacketScratch::new(volume);
+        for py in (y0..y1).step_by(ph as usize) {
+            for px in (x0..x1).step_by(pw as usize) {
+                pixels.clear();
+                for y in py..(py + ph).min(y1) {
+                    pixels.extend((px..(px + pw).min(x1)).map(|x| (x, y)));
+                }
+                let mut from = [RayState::default(); crate::partition::PACKET];
+                for (f, &(x, y)) in from.iter_mut().zip(&pixels) {
+                    *f = at(x, y);
+                }
+                let states = ray_packets::cast_packet_from(
+                    volume,
+                    frame,
+                    opts,
+                    &pixels,
+                    (skip, &from),
+                    &mut scratch,
+                    &mut counters,
+                );
+                for (&(x, y), s) in pixels.iter().zip(states) {
+                    out[((y - y0) * tw + (x - x0)) as usize] = s;
+                }
+            }
+        }
+        return (out, counters.0, counters.1);
+    }
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let ray = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
+            out.push(cast_from(
+                volume,
+                frame,
+                opts,
+                ray,
+                skip,
+                at(x, y),
+                &mut counters,
+            ));
+        }
+    }
+    (out, counters.0, counters.1)
 }
 
 fn render_tile(
