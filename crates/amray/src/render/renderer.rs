@@ -206,6 +206,22 @@ impl CpuRenderer {
         out
     }
 
+    /// The bricks `optics` sample (primary, and the second field's for optics of two)
+    /// with the bricks of `blocks` holding their values: in memory, the renderer's own;
+    /// out of core, the summaries with those blocks' bricks made or taken from the cache
+    /// (what a renderer that uploads one region at a time, such as the GPU's under a
+    /// device budget, reads from).
+    pub fn region_bricks(&self, optics: &Optics, blocks: &[u32]) -> Result<(Bricks, Option<Bricks>)> {
+        let volume = self.volume(optics)?;
+        let Some(store) = &self.store else {
+            return Ok((volume.bricks.clone(), volume.secondary.cloned()));
+        };
+        let mut sets = resident::region_sets(self, store, &volume, &self.sampled(optics), blocks)?;
+        let secondary = (sets.len() > 1).then(|| sets.pop()).flatten();
+        let primary = sets.pop().expect("one set at least");
+        Ok((primary, secondary.filter(|_| volume.secondary.is_some())))
+    }
+
     /// True when bricks are made on demand (a memory budget or a share): then the
     /// bricks this renderer hands out are summaries without values.
     pub fn is_out_of_core(&self) -> bool {

@@ -3,9 +3,10 @@
 //! pixels the region can cover, continuing every ray where the previous region left it.
 
 use super::BrickStore;
+use crate::brick::Bricks;
 use crate::camera::Frame;
 use crate::integrator::RayState;
-use crate::optics::Optics;
+use crate::optics::{Optics, ValueSpace};
 use crate::partition::{Node, Partition};
 use crate::render::cpu::{self, Volume};
 use crate::render::regions::Regions;
@@ -59,16 +60,7 @@ pub(in crate::render) fn render_regions(
             .copied()
             .filter(|&b| !skipped(leaf[b as usize]))
             .collect();
-        let mut sets = Vec::with_capacity(2);
-        for (i, &key) in fields.iter().enumerate() {
-            let bricks = store.bricks(renderer.hierarchy(), part, key, &blocks)?;
-            let base = if i == 0 {
-                summary.bricks
-            } else {
-                summary.secondary.unwrap_or(summary.bricks)
-            };
-            sets.push(base.with_replaced(bricks));
-        }
+        let sets = region_sets(renderer, store, &summary, &fields, &blocks)?;
         let volume = Volume::with_classification(
             part,
             &sets[0],
@@ -93,8 +85,30 @@ pub(in crate::render) fn render_regions(
     Ok((Image::from_parts(w, h, radiance, transmittance), stats))
 }
 
+/// The brick sets of `fields` (primary, then secondary) with `blocks`' bricks loaded
+/// over the summaries of the rest.
+pub(in crate::render) fn region_sets(
+    renderer: &CpuRenderer,
+    store: &BrickStore,
+    summary: &Volume,
+    fields: &[(usize, ValueSpace)],
+    blocks: &[u32],
+) -> Result<Vec<Bricks>> {
+    let mut sets = Vec::with_capacity(2);
+    for (i, &key) in fields.iter().enumerate() {
+        let bricks = store.bricks(renderer.hierarchy(), renderer.partition(), key, blocks)?;
+        let base = if i == 0 {
+            summary.bricks
+        } else {
+            summary.secondary.unwrap_or(summary.bricks)
+        };
+        sets.push(base.with_replaced(bricks));
+    }
+    Ok(sets)
+}
+
 /// Per block, the kD node of its leaf.
-fn leaf_nodes(part: &Partition) -> Vec<u32> {
+pub(in crate::render) fn leaf_nodes(part: &Partition) -> Vec<u32> {
     let mut leaf = vec![0; part.blocks().len()];
     for (i, n) in part.nodes().iter().enumerate() {
         if let Node::Leaf { block } = *n {

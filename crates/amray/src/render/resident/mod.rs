@@ -15,7 +15,7 @@ use std::fmt;
 use std::sync::Arc;
 
 pub use budget::{MIN_BUDGET, MemoryBudget};
-pub(in crate::render) use frame::render_regions;
+pub(in crate::render) use frame::{region_sets, render_regions};
 pub(in crate::render) use store::BrickStore;
 
 use crate::Result;
