@@ -9,7 +9,7 @@ use std::str::FromStr;
 
 use amray::camera::Camera;
 use amray::optics::{Optics, TransferFunction};
-use amray::render::{CpuRenderer, RenderOptions, RenderStats};
+use amray::render::{CpuRenderer, RenderOptions, RenderStats, Residency};
 use amray::{Hierarchy, Image};
 
 use amray::image::Exposure;
@@ -123,7 +123,23 @@ impl Renderer {
         h: &Hierarchy,
         field: &str,
     ) -> Result<(Renderer, BackendChoice)> {
-        Renderer::from_cpu(backend, options, CpuRenderer::new(h, field)?)
+        Renderer::with_residency(backend, options, h, field, Residency::default())
+    }
+
+    /// [`Renderer::new`] with the CPU renderer's bricks resident as `residency` says
+    /// (in memory, or made on demand under a memory budget).
+    pub fn with_residency(
+        backend: Backend,
+        options: GpuOptions,
+        h: &Hierarchy,
+        field: &str,
+        residency: Residency,
+    ) -> Result<(Renderer, BackendChoice)> {
+        Renderer::from_cpu(
+            backend,
+            options,
+            CpuRenderer::with_residency(h, field, residency)?,
+        )
     }
 
     /// The renderer `backend` asks for over an existing CPU renderer's state. With
@@ -187,6 +203,9 @@ impl Renderer {
             }
             Backend::Auto | Backend::Slices => {
                 let is_slices = backend == Backend::Slices;
+                if cpu.is_out_of_core() {
+                    return Ok(fallback(cpu, crate::Error::OutOfCore, is_slices));
+                }
                 let ctx = match GpuContext::new() {
                     Ok(ctx) => ctx,
                     Err(e) => return Ok(fallback(cpu, e, is_slices)),

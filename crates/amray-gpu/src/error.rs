@@ -96,6 +96,12 @@ pub enum Error {
         /// wgpu's message.
         reason: String,
     },
+    /// The CPU renderer's bricks are made on demand (a memory budget), which this GPU
+    /// renderer cannot draw from.
+    #[error(
+        "the GPU renderer needs every brick in memory; render.memory_budget is for the CPU renderer"
+    )]
+    OutOfCore,
     /// A library error (unknown field, bad camera, reading data, ...).
     #[error(transparent)]
     Amray(#[from] amray::Error),

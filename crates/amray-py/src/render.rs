@@ -8,6 +8,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
 use amray::io::Dataset;
+use amray::render::{MemoryBudget, Residency};
 use amray::{Image, Provenance, RenderStats, Scene};
 use amray_gpu::{Backend, GpuOptions, Renderer};
 
@@ -20,6 +21,8 @@ pub struct Kept {
     dataset: Arc<Dataset>,
     field: String,
     backend: Backend,
+    /// The memory budget it was built under (`render.memory_budget`).
+    budget: Option<MemoryBudget>,
     renderer: Renderer,
 }
 
@@ -86,16 +89,20 @@ pub fn render(
         .map_err(from_amray)?;
     let progress = progress_callback(py, progress)?;
     let fits = |k: &Kept| {
-        Arc::ptr_eq(&k.dataset, dataset) && k.field == scene.field && k.backend == backend
+        Arc::ptr_eq(&k.dataset, dataset)
+            && k.field == scene.field
+            && k.backend == backend
+            && k.budget == scene.render.memory_budget
     };
     if !kept.as_ref().is_some_and(fits) {
         *kept = None;
         let (renderer, _) = detached(py, || {
-            Renderer::new(
+            Renderer::with_residency(
                 backend,
                 GpuOptions::default(),
                 &dataset.hierarchy,
                 &scene.field,
+                Residency::for_render(&scene.render),
             )
             .map_err(from_gpu)
         })?;
@@ -103,6 +110,7 @@ pub fn render(
             dataset: dataset.clone(),
             field: scene.field.clone(),
             backend,
+            budget: scene.render.memory_budget,
             renderer,
         });
     }

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use crate::image::{Exposure, Image, ToneMap};
 use crate::io::{self, Dataset};
 use crate::optics::{Scale, TransferFunction, ValueSpace};
-use crate::render::CpuRenderer;
+use crate::render::{CpuRenderer, MemoryBudget, Residency};
 use crate::scene::{DataSource, Provenance, Scene};
 use crate::{Error, Result};
 
@@ -34,9 +34,14 @@ impl SeriesOutput {
         label(self.time(), self.dataset.redshift)
     }
 
-    /// A CPU renderer of `field` (its partition and that field's bricks).
-    pub fn renderer(&self, field: &str) -> Result<CpuRenderer> {
-        CpuRenderer::new(&self.dataset.hierarchy, field)
+    /// A CPU renderer of `field` (its partition and that field's bricks, or their
+    /// summaries under a memory budget).
+    pub fn renderer(&self, field: &str, budget: Option<MemoryBudget>) -> Result<CpuRenderer> {
+        let residency = Residency {
+            memory_budget: budget,
+            share: None,
+        };
+        CpuRenderer::with_residency(&self.dataset.hierarchy, field, residency)
     }
 }
 
@@ -124,14 +129,18 @@ impl Series {
         let n = self.outputs.len();
         let Some(field) = range_field else {
             progress(n, n);
-            return Ok((None, self.first().renderer(&scene.field)?));
+            return Ok((
+                None,
+                self.first()
+                    .renderer(&scene.field, scene.render.memory_budget)?,
+            ));
         };
         let mut global = [f64::INFINITY, f64::NEG_INFINITY];
         let mut first = None;
         for (done, out) in self.outputs.iter().rev().enumerate() {
             // Free the previous output's bricks before building the next one's.
             drop(first.take());
-            let renderer = out.renderer(&scene.field)?;
+            let renderer = out.renderer(&scene.field, scene.render.memory_budget)?;
             let h = &out.dataset.hierarchy;
             let [lo, hi] = renderer
                 .field_bricks(h.field_index(&field)?, ValueSpace::Linear)?
@@ -273,7 +282,7 @@ mod tests {
             .outputs()
             .iter()
             .map(|o| {
-                o.renderer("density")
+                o.renderer("density", None)
                     .unwrap()
                     .field_bricks(0, ValueSpace::Linear)
                     .unwrap()

@@ -22,6 +22,10 @@ pub struct ConvertArgs {
     /// Precision of the written values.
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     precision: PrecisionArg,
+    /// Split every patch into boxes of at most this many cells per side, as AMReX's
+    /// max_grid_size does (a multiple of the refinement ratios keeps the levels aligned).
+    #[arg(long)]
+    max_grid_size: Option<i64>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -33,7 +37,12 @@ enum PrecisionArg {
 /// Run `amray convert`.
 pub fn run(args: &ConvertArgs) -> Result<()> {
     let start = std::time::Instant::now();
-    let h = dataset::open(&args.data, &args.synth)?;
+    let mut h = dataset::open(&args.data, &args.synth)?;
+    if let Some(max) = args.max_grid_size {
+        h = h
+            .split_patches(max)
+            .with_context(|| format!("--max-grid-size {max}"))?;
+    }
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,

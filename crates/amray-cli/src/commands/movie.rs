@@ -99,7 +99,8 @@ impl Prepared {
         if self.current.as_ref().is_none_or(|c| c.index != k) {
             // Free the previous output's bricks before building the next one's.
             self.current = None;
-            let cpu = self.series.outputs()[k].renderer(&self.scene.field)?;
+            let budget = self.scene.render.memory_budget;
+            let cpu = self.series.outputs()[k].renderer(&self.scene.field, budget)?;
             let (mut r, choice) = Renderer::from_cpu(self.backend, self.gpu, cpu)?;
             r.set_exposure(self.slice_exposure);
             if choice.backend != self.first_backend {

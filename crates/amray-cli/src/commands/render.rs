@@ -11,7 +11,7 @@ use amray::camera::{Axis, Lens};
 use amray::image::{Exposure, FitsHeader, ImageFormat, write_image_with};
 use amray::optics::physical::{Filter, PhysicalTf, parse_filters};
 use amray::optics::{ColormapTf, Scale, TransferFunction};
-use amray::render::{Interpolation, SlicePrecision};
+use amray::render::{Interpolation, MemoryBudget, Residency, SlicePrecision};
 use amray::scene::{DataSource, Provenance, Scene};
 use amray_gpu::{Backend, Renderer};
 
@@ -122,6 +122,10 @@ pub struct RenderArgs {
     /// beneath); the default draws every level.
     #[arg(long)]
     pub max_level: Option<u32>,
+    /// Keep at most this much field data and bricks in memory (e.g. 2GiB, 512MiB),
+    /// drawing each frame region by region; the image does not change.
+    #[arg(long, value_parser = parse_budget)]
+    pub memory_budget: Option<MemoryBudget>,
     /// Early ray termination opacity (1 disables it).
     #[arg(long, allow_hyphen_values = true)]
     pub termination: Option<f64>,
@@ -213,6 +217,10 @@ fn slice_precision_parser() -> impl clap::builder::TypedValueParser<Value = Slic
     clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<SlicePrecision>())
 }
 
+fn parse_budget(s: &str) -> Result<MemoryBudget, String> {
+    s.parse()
+}
+
 fn parse_exposure(s: &str) -> Result<Exposure, String> {
     s.parse()
 }
@@ -253,8 +261,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             capped.num_patches()
         );
     }
-    let (mut renderer, choice) =
-        Renderer::new(args.backend, args.gpu.options(), &capped, &scene.field)?;
+    let residency = Residency::for_render(&scene.render);
+    let (mut renderer, choice) = Renderer::with_residency(
+        args.backend,
+        args.gpu.options(),
+        &capped,
+        &scene.field,
+        residency,
+    )?;
     report_choice(args.backend, &choice);
     renderer.set_exposure(slice_exposure(args, &scene));
     let optics = renderer.optics(&scene.transfer_function)?;
@@ -270,6 +284,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         },
         0,
     );
+    let read_before = renderer.cpu().residency_stats().map_or(0, |s| s.bytes_read);
     let (image, stats) = if args.reference {
         let opts = amray::render::reference::reference_options(&scene.render);
         println!(
@@ -306,6 +321,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         scene.image.width,
         scene.image.height,
     );
+    if let Some(r) = renderer.cpu().residency_stats() {
+        let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+        println!(
+            "memory budget {:.1} MiB: field data read {:.1} MiB before the frame, {:.1} MiB by it; cache peak {:.1} MiB",
+            mib(r.budget),
+            mib(read_before),
+            mib(r.bytes_read - read_before),
+            mib(r.peak_resident)
+        );
+    }
     write_image_with(&args.output, &image, &scene.tone_map, &fits)
         .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
@@ -420,6 +445,10 @@ pub(super) fn build_scene(
     if let Some(m) = args.max_level {
         scene.render.max_level = Some(m);
         provenance.set("render.max_level", "--max-level");
+    }
+    if let Some(b) = args.memory_budget {
+        scene.render.memory_budget = Some(b);
+        provenance.set("render.memory_budget", "--memory-budget");
     }
     if let Some(p) = args.slice_precision {
         scene.render.slice_precision = p;

@@ -170,6 +170,9 @@ impl GpuRenderer {
         cpu: CpuRenderer,
         options: GpuOptions,
     ) -> Result<GpuRenderer> {
+        if cpu.is_out_of_core() {
+            return Err(Error::OutOfCore);
+        }
         let limits = ctx.device.limits();
         let adapter = ctx.report.name.clone();
         let (buffers, textures) = binding_counts(options.storage);

@@ -10,6 +10,7 @@ mod field;
 mod geometry;
 mod ibox;
 mod level;
+mod split;
 mod validate;
 
 use std::sync::Arc;

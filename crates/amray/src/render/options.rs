@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{BlendRounding, SlicePrecision};
+use super::{BlendRounding, MemoryBudget, SlicePrecision};
 
 /// How samples are reconstructed from the data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -50,6 +50,12 @@ pub struct RenderOptions {
     /// the front ends when they open the data); `None` draws every level.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_level: Option<u32>,
+    /// Keep at most this many bytes of field data and bricks resident, drawing frames
+    /// region by region with bricks made on demand (the image does not change); `None`
+    /// keeps every brick in memory. Applied by the front ends when they build the
+    /// renderer (`Residency::for_render`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub memory_budget: Option<MemoryBudget>,
     /// How the slice baseline's CPU blends round (a device model; not part of a scene).
     #[serde(skip)]
     pub slice_rounding: BlendRounding,
@@ -67,6 +73,7 @@ impl Default for RenderOptions {
             skip_empty: true,
             slice_precision: SlicePrecision::F16,
             max_level: None,
+            memory_budget: None,
             slice_rounding: BlendRounding::NearestEven,
             kernel: Kernel::Rays,
         }

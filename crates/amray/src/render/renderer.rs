@@ -134,13 +134,7 @@ impl CpuRenderer {
         bins: usize,
     ) -> Result<Histogram> {
         let index = self.hierarchy.field_index(field)?;
-        if self.store.is_some() {
-            return Err(crate::Error::InvalidScene {
-                what: "the histogram of a field needs its bricks in memory; it is not \
-                       counted under a memory budget"
-                    .into(),
-            });
-        }
+        self.volume_in_memory(&Optics::Projection, "the histogram of a field")?;
         let bricks = self.field_bricks(index, ValueSpace::Linear)?;
         let tf = TransferFunction::Colormap(ColormapTf {
             scale,
@@ -211,7 +205,11 @@ impl CpuRenderer {
     /// out of core, the summaries with those blocks' bricks made or taken from the cache
     /// (what a renderer that uploads one region at a time, such as the GPU's under a
     /// device budget, reads from).
-    pub fn region_bricks(&self, optics: &Optics, blocks: &[u32]) -> Result<(Bricks, Option<Bricks>)> {
+    pub fn region_bricks(
+        &self,
+        optics: &Optics,
+        blocks: &[u32],
+    ) -> Result<(Bricks, Option<Bricks>)> {
         let volume = self.volume(optics)?;
         let Some(store) = &self.store else {
             return Ok((volume.bricks.clone(), volume.secondary.cloned()));
@@ -292,6 +290,23 @@ impl CpuRenderer {
         }
         let volume = self.volume(optics)?;
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
+    }
+
+    /// [`CpuRenderer::volume`] for renderers that read every brick at once (`what`
+    /// names one): an error under a memory budget, whose bricks hold no values.
+    pub(super) fn volume_in_memory<'a>(
+        &'a self,
+        optics: &'a Optics,
+        what: &str,
+    ) -> Result<Volume<'a>> {
+        if self.store.is_some() {
+            return Err(crate::Error::InvalidScene {
+                what: format!(
+                    "{what} reads every brick at once; it is not drawn under a memory budget"
+                ),
+            });
+        }
+        self.volume(optics)
     }
 
     /// What `optics` draw, with the classification kept for them if there is one.

@@ -74,7 +74,7 @@ impl CpuRenderer {
         let frame = camera.frame(width, height)?;
         // The ray caster's volume, with its kept classification: the subtrees it prunes
         // are those whose every block is invisible, the only skipping the reference does.
-        let volume = self.volume(optics)?;
+        let volume = self.volume_in_memory(optics, "the converged reference")?;
         let pruned: &[bool] = if opts.skip_empty {
             &volume.classes.pruned
         } else {

@@ -31,6 +31,16 @@ pub struct Residency {
     pub share: Option<Share>,
 }
 
+impl Residency {
+    /// What `render`'s settings ask for: its memory budget, the whole domain.
+    pub fn for_render(render: &crate::render::RenderOptions) -> Residency {
+        Residency {
+            memory_budget: render.memory_budget,
+            share: None,
+        }
+    }
+}
+
 /// The region of a split a process draws, and how the processes agree on a field's
 /// range.
 #[derive(Clone)]

@@ -3,7 +3,7 @@
 //! macrocells) of every block, which classification and the transfer function's range
 //! need; and what was read.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -32,6 +32,9 @@ pub(in crate::render) struct BrickStore {
     index: Arc<Vec<BoxIndex>>,
     cache: Mutex<ByteLru>,
     bytes_read: AtomicU64,
+    /// Per (field, level, patch) read so far: its finite values' `[min, max]`, so that a
+    /// field's range needs no second pass over what the summaries read.
+    ranges: Mutex<HashMap<(usize, usize, usize), [f64; 2]>>,
     /// Per block: its brick's samples (the cost of a region, per field).
     costs: Vec<u64>,
 }
@@ -49,6 +52,7 @@ impl BrickStore {
             index: LevelData::indexes(h),
             cache: Mutex::new(ByteLru::new()),
             bytes_read: AtomicU64::new(0),
+            ranges: Mutex::new(HashMap::new()),
             costs: block_costs(h, part),
         }
     }
@@ -110,7 +114,6 @@ impl BrickStore {
         field: usize,
     ) -> Result<[Bricks; 2]> {
         let owned = self.owned(part);
-        let range = self.data_range(h, part, field)?;
         let blank = |i: usize| {
             let b = &part.blocks()[i];
             Arc::new(placeholder(h, b.bx))
@@ -138,13 +141,14 @@ impl BrickStore {
                 log[b as usize] = Arc::new(lg);
             }
         }
+        let range = self.data_range(h, part, field)?;
         let make = |bricks| Bricks::from_shared(bricks, GHOST, h.centering(), range);
         Ok([make(linear), make(log)])
     }
 
     /// Smallest and largest finite value of field `field` over the patches this process
-    /// reads (all, or those meeting its share), through `Share::range`; read one patch at
-    /// a time per thread and not kept.
+    /// reads (all, or those meeting its share), through `Share::range`: from the ranges
+    /// of the patches read so far, reading the others one at a time per thread.
     fn data_range(&self, h: &Hierarchy, part: &Partition, field: usize) -> Result<[f64; 2]> {
         let region = self.share.as_ref().map(|s| s.regions.bounds(s.region));
         let jobs: Vec<(usize, usize)> = h
@@ -171,15 +175,20 @@ impl BrickStore {
         let local = jobs
             .par_iter()
             .map(|&(l, p)| {
-                let values = self.read(h, field, l, p)?;
-                Ok::<_, crate::Error>(
-                    values
-                        .iter()
-                        .filter(|x| x.is_finite())
-                        .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &x| {
-                            [r[0].min(x as f64), r[1].max(x as f64)]
-                        }),
-                )
+                let known = self
+                    .ranges
+                    .lock()
+                    .expect("ranges lock")
+                    .get(&(field, l, p))
+                    .copied();
+                match known {
+                    Some(r) => Ok(r),
+                    None => {
+                        self.read(h, field, l, p)?;
+                        let ranges = self.ranges.lock().expect("ranges lock");
+                        Ok::<_, crate::Error>(ranges[&(field, l, p)])
+                    }
+                }
             })
             .try_reduce(
                 || [f64::INFINITY, f64::NEG_INFINITY],
@@ -200,7 +209,18 @@ impl BrickStore {
         };
         self.bytes_read
             .fetch_add((a.len() * width) as u64, Ordering::Relaxed);
-        Ok(a.into_f32())
+        let values = a.into_f32();
+        let range = values
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |r, &x| {
+                [r[0].min(x as f64), r[1].max(x as f64)]
+            });
+        self.ranges
+            .lock()
+            .expect("ranges lock")
+            .insert((field, l, p), range);
+        Ok(values)
     }
 
     /// The bricks of `blocks` for field `field` in `space`, from the cache or made now

@@ -62,7 +62,7 @@ impl CpuRenderer {
             });
         }
         let frame = camera.frame(width, height)?;
-        let volume = self.volume(optics)?;
+        let volume = self.volume_in_memory(optics, "the slice-based baseline")?;
         let blending = Blending {
             precision: opts.slice_precision,
             rounding: opts.slice_rounding,
