@@ -3,6 +3,7 @@
 
 mod commands;
 mod dataset;
+mod memory;
 mod progress;
 
 use clap::{Parser, Subcommand};

@@ -177,3 +177,15 @@ def test_gpu_render_equals_the_cli_gpu_npy(amray_bin, scene_file, tmp_path):
     np.testing.assert_array_equal(radiance, np.load(npy))
     cpu, _ = s.render(backend="cpu")
     assert np.abs(radiance - cpu).max() <= 1e-3 * cpu.max()
+
+
+def test_a_memory_budget_gives_the_same_image_and_bad_ones_are_refused(scene_file):
+    s = amray.Scene.load(scene_file)
+    radiance, transmittance = s.render()
+    s.sampling = dict(s.sampling, memory_budget="128KiB")
+    assert 'memory_budget = "128KiB"' in s.to_toml()
+    budgeted = s.render()
+    assert np.array_equal(radiance, budgeted[0])
+    assert np.array_equal(transmittance, budgeted[1])
+    with pytest.raises(ValueError, match="memory_budget"):
+        s.sampling = dict(s.sampling, memory_budget="a lot")

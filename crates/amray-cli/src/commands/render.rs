@@ -124,7 +124,7 @@ pub struct RenderArgs {
     pub max_level: Option<u32>,
     /// Keep at most this much field data and bricks in memory (e.g. 2GiB, 512MiB),
     /// drawing each frame region by region; the image does not change.
-    #[arg(long, value_parser = parse_budget)]
+    #[arg(long, value_parser = parse_budget, allow_hyphen_values = true)]
     pub memory_budget: Option<MemoryBudget>,
     /// Early ray termination opacity (1 disables it).
     #[arg(long, allow_hyphen_values = true)]
@@ -324,11 +324,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(r) = renderer.cpu().residency_stats() {
         let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
         println!(
-            "memory budget {:.1} MiB: field data read {:.1} MiB before the frame, {:.1} MiB by it; cache peak {:.1} MiB",
+            "memory budget {:.1} MiB: field data read {:.1} MiB before the frame, {:.1} MiB by it; cache peak {:.1} MiB; process peak {}",
             mib(r.budget),
             mib(read_before),
             mib(r.bytes_read - read_before),
-            mib(r.peak_resident)
+            mib(r.peak_resident),
+            crate::memory::peak_rss().map_or("unknown".into(), |b| format!("{:.1} MiB", mib(b)))
         );
     }
     write_image_with(&args.output, &image, &scene.tone_map, &fits)

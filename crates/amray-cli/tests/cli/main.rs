@@ -8,6 +8,7 @@ mod convert;
 mod hostile;
 mod info;
 mod info_hdf5;
+mod memory_budget;
 mod movie;
 mod optics;
 mod quality;
