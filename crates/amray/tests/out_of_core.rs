@@ -14,7 +14,7 @@ use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::partition::Partition;
 use amray::render::{
     CpuRenderer, Interpolation, Kernel, MemoryBudget, Regions, RenderOptions, Residency, Share,
-    block_costs,
+    block_costs, ray_costs,
 };
 use amray::testing::{analytic_hierarchy, random_desc};
 use amray::{Centering, Hierarchy, Image};
@@ -164,7 +164,7 @@ fn shares_composited_in_view_order_give_the_whole_image() {
     let h = hierarchy(5, Centering::Cell);
     let whole = CpuRenderer::new(&h, "density").unwrap();
     let part = whole.partition();
-    let costs = block_costs(&h, part);
+    let costs = ray_costs(part);
     let range = whole_range(&h);
     let tf = &transfer_functions()[1];
     let optics = whole.optics(tf).unwrap();
@@ -175,29 +175,37 @@ fn shares_composited_in_view_order_give_the_whole_image() {
     };
     for camera in cameras(&h) {
         let (reference, _) = whole.render(&camera, 41, 33, &optics, &opts).unwrap();
-        for n in 1..=4 {
-            let regions = Regions::balanced(part, &costs, n).unwrap();
-            assert_eq!(regions.len(), n);
-            let partials: Vec<Image> = (0..n)
-                .map(|region| {
-                    let r = CpuRenderer::with_residency(
-                        &h,
-                        "density",
-                        Residency {
-                            memory_budget: None,
-                            share: Some(Share {
-                                regions: regions.clone(),
-                                region,
-                                range: Arc::new(move |_| Ok(range)),
-                            }),
-                        },
-                    )
+        for (ranks, per_rank) in [(1, 1), (2, 1), (3, 2), (4, 3)] {
+            let (regions, owned) = Regions::assign(part, &costs, ranks, per_rank).unwrap();
+            let n = regions.len();
+            assert_eq!(owned.len(), ranks);
+            assert!(owned.iter().all(|o| !o.is_empty()));
+            let mut partials: Vec<Option<Image>> = vec![None; n];
+            for own in owned {
+                let r = CpuRenderer::with_residency(
+                    &h,
+                    "density",
+                    Residency {
+                        memory_budget: None,
+                        share: Some(Share {
+                            regions: regions.clone(),
+                            owned: own.clone(),
+                            range: Arc::new(move |_| Ok(range)),
+                        }),
+                    },
+                )
+                .unwrap();
+                let o = r.optics(tf).unwrap();
+                assert_eq!(o, optics);
+                let (images, _) = r
+                    .render_partials(&camera, 41, 33, &o, &opts, &|_, _| {})
                     .unwrap();
-                    let o = r.optics(tf).unwrap();
-                    assert_eq!(o, optics);
-                    r.render(&camera, 41, 33, &o, &opts).unwrap().0
-                })
-                .collect();
+                assert_eq!(images.iter().map(|i| i.0).collect::<Vec<_>>(), own);
+                for (region, image) in images {
+                    partials[region] = Some(image);
+                }
+            }
+            let partials: Vec<Image> = partials.into_iter().map(Option::unwrap).collect();
             let frame = camera.frame(41, 33).unwrap();
             let order = regions.order(part, &frame);
             let max = reference
@@ -216,9 +224,9 @@ fn shares_composited_in_view_order_give_the_whole_image() {
                 }
                 for c in 0..3 {
                     let d = (acc.radiance[c] - reference.radiance()[p][c]).abs();
-                    assert!(d <= 1e-6 * max, "n {n}, pixel {p}: {d} of {max}");
+                    assert!(d <= 1e-6 * max, "{n} regions, pixel {p}: {d} of {max}");
                     let t = (acc.transmittance[c] - reference.transmittance()[p][c]).abs();
-                    assert!(t <= 1e-6, "n {n}, pixel {p}: transmittance {t}");
+                    assert!(t <= 1e-6, "{n} regions, pixel {p}: transmittance {t}");
                 }
             }
         }

@@ -13,7 +13,7 @@ mod resident;
 pub mod slices;
 
 pub use options::{Interpolation, Kernel, RenderOptions, RenderStats};
-pub use regions::{Regions, block_costs};
+pub use regions::{Regions, block_costs, ray_costs};
 pub use renderer::CpuRenderer;
 pub use resident::{MIN_BUDGET, MemoryBudget, Residency, ResidencyStats, Share};
 pub use slices::{BlendRounding, SlicePrecision};

@@ -286,7 +286,17 @@ impl CpuRenderer {
         opts.check()?;
         let frame = camera.frame(width, height)?;
         if let Some(store) = &self.store {
-            return resident::render_regions(self, store, &frame, optics, opts, progress);
+            let (mut images, stats) =
+                resident::render_regions(self, store, &frame, optics, opts, progress)?;
+            if images.len() != 1 {
+                return Err(crate::Error::InvalidScene {
+                    what: format!(
+                        "this renderer draws {} regions apart; render_partials gives their images",
+                        images.len()
+                    ),
+                });
+            }
+            return Ok((images.pop().expect("one image").1, stats));
         }
         let volume = self.volume(optics)?;
         Ok(cpu::render_with_progress(&volume, &frame, opts, progress))
@@ -307,6 +317,30 @@ impl CpuRenderer {
             });
         }
         self.volume(optics)
+    }
+
+    /// The partial images of the regions a share owns, each from the identity over its
+    /// stretch of every ray, with the region's index (the image of the whole frame,
+    /// with index 0, when the renderer has no share).
+    pub fn render_partials(
+        &self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        optics: &Optics,
+        opts: &RenderOptions,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<(Vec<(usize, Image)>, RenderStats)> {
+        opts.check()?;
+        let frame = camera.frame(width, height)?;
+        match &self.store {
+            Some(store) => resident::render_regions(self, store, &frame, optics, opts, progress),
+            None => {
+                let volume = self.volume(optics)?;
+                let (image, stats) = cpu::render_with_progress(&volume, &frame, opts, progress);
+                Ok((vec![(0, image)], stats))
+            }
+        }
     }
 
     /// What `optics` draw, with the classification kept for them if there is one.

@@ -45,7 +45,66 @@ pub fn block_costs(h: &Hierarchy, part: &Partition) -> Vec<u64> {
         .collect()
 }
 
+/// An estimate of each block's share of a frame's ray-casting work: its cells times the
+/// square of its level's cell size (over the finest level's). A block of side `s` meets
+/// rays over an area ∝ s², each taking ∝ s / dx steps, so coarse blocks cost more than
+/// their few brick samples say. The cost that [`Regions::assign`] balances.
+pub fn ray_costs(part: &Partition) -> Vec<u64> {
+    let finest = part.level_dx().last().map_or(1.0, |d| d[0]);
+    part.blocks()
+        .iter()
+        .map(|b| {
+            let scale = (part.level_dx()[b.level as usize][0] / finest).powi(2);
+            (b.bx.num_cells().unwrap_or(0) as f64 * scale).min(u64::MAX as f64 / 4.0) as u64
+        })
+        .collect()
+}
+
 impl Regions {
+    /// A cut into `ranks × per_rank` regions of balanced cost ([`Regions::balanced`]),
+    /// dealt out to `ranks` processes largest first, each to the least loaded so far:
+    /// the regions, and per process the regions it owns (in region order). More regions
+    /// per process balance better (a kD-tree's splits are where the data put them) and
+    /// cost a partial image each to composite.
+    pub fn assign(
+        part: &Partition,
+        cost: &[u64],
+        ranks: usize,
+        per_rank: usize,
+    ) -> Result<(Regions, Vec<Vec<usize>>)> {
+        let n = ranks
+            .saturating_mul(per_rank.max(1))
+            .min(part.blocks().len())
+            .max(1);
+        if ranks == 0 || ranks > part.blocks().len() {
+            return Err(crate::Error::InvalidScene {
+                what: format!(
+                    "cannot share {} blocks among {ranks} processes (1 to {})",
+                    part.blocks().len(),
+                    part.blocks().len()
+                ),
+            });
+        }
+        let regions = Regions::balanced(part, cost, n.max(ranks))?;
+        let mut by_cost: Vec<usize> = (0..regions.len()).collect();
+        by_cost.sort_by_key(|&r| std::cmp::Reverse(regions.cost(r)));
+        let mut owned = vec![Vec::new(); ranks];
+        let mut load = vec![0u64; ranks];
+        for r in by_cost {
+            // Every process gets a region first, then the least loaded takes the next.
+            let k = match owned.iter().position(|o| o.is_empty()) {
+                Some(k) => k,
+                None => (0..ranks).min_by_key(|&k| load[k]).unwrap_or(0),
+            };
+            owned[k].push(r);
+            load[k] = load[k].saturating_add(regions.cost(r));
+        }
+        for o in &mut owned {
+            o.sort_unstable();
+        }
+        Ok((regions, owned))
+    }
+
     /// `n` regions of balanced cost (`cost` per block): the tree is descended from the
     /// root, each split giving its children the number of regions that best balances
     /// cost per region. Any `n` from 1 to the number of blocks.

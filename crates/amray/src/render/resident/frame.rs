@@ -13,8 +13,9 @@ use crate::render::regions::Regions;
 use crate::render::{CpuRenderer, RenderOptions, RenderStats};
 use crate::{Image, Result};
 
-/// Render `frame` through `renderer`'s store: every region in view order (or, with a
-/// share, its region only, from the identity: a partial image).
+/// Render `frame` through `renderer`'s store: every region in view order, rays carried
+/// from one to the next, into one image; or, with a share, each owned region from the
+/// identity into its own partial image, returned with the region's index.
 pub(in crate::render) fn render_regions(
     renderer: &CpuRenderer,
     store: &BrickStore,
@@ -22,18 +23,18 @@ pub(in crate::render) fn render_regions(
     optics: &Optics,
     opts: &RenderOptions,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<(Image, RenderStats)> {
+) -> Result<(Vec<(usize, Image)>, RenderStats)> {
     let start = std::time::Instant::now();
     let part = renderer.partition();
     let summary = renderer.volume(optics)?;
     let fields = renderer.sampled(optics);
     let planned;
-    let (regions, drawn): (&Regions, Vec<usize>) = match store.share() {
-        Some(s) => (&s.regions, vec![s.region]),
+    let (regions, drawn, apart): (&Regions, Vec<usize>, bool) = match store.share() {
+        Some(s) => (&s.regions, s.owned.clone(), true),
         None => {
             planned = store.regions(part, fields.len() as u64);
             let order = planned.order(part, frame);
-            (&planned, order)
+            (&planned, order, false)
         }
     };
     let pruned: &[bool] = if opts.skip_empty {
@@ -43,10 +44,18 @@ pub(in crate::render) fn render_regions(
     };
     let leaf = leaf_nodes(part);
     let (w, h) = (frame.width(), frame.height());
-    let mut states = vec![RayState::default(); w as usize * h as usize];
+    let fresh = || vec![RayState::default(); w as usize * h as usize];
+    let mut states = fresh();
+    let mut images = Vec::new();
     let mut stats = RenderStats::default();
     for (done, &r) in drawn.iter().enumerate() {
         progress(done as u64, drawn.len() as u64);
+        if apart && done > 0 {
+            images.push((
+                drawn[done - 1],
+                to_image(w, h, std::mem::replace(&mut states, fresh())),
+            ));
+        }
         let skipped = |n: u32| pruned.get(n as usize).copied().unwrap_or(false);
         let Some(rect) = regions
             .pixels(frame, r)
@@ -77,12 +86,22 @@ pub(in crate::render) fn render_regions(
         stats.skipped += pass.skipped;
     }
     progress(drawn.len() as u64, drawn.len() as u64);
+    let last = if apart {
+        drawn.last().copied().unwrap_or(0)
+    } else {
+        0
+    };
+    images.push((last, to_image(w, h, states)));
     stats.seconds = start.elapsed().as_secs_f64();
+    Ok((images, stats))
+}
+
+fn to_image(w: u32, h: u32, states: Vec<RayState>) -> Image {
     let (radiance, transmittance) = states
         .into_iter()
         .map(|s| (s.radiance, s.transmittance))
         .unzip();
-    Ok((Image::from_parts(w, h, radiance, transmittance), stats))
+    Image::from_parts(w, h, radiance, transmittance)
 }
 
 /// The brick sets of `fields` (primary, then secondary) with `blocks`' bricks loaded

@@ -41,14 +41,16 @@ impl Residency {
     }
 }
 
-/// The region of a split a process draws, and how the processes agree on a field's
+/// The regions of a split a process draws, and how the processes agree on a field's
 /// range.
 #[derive(Clone)]
 pub struct Share {
     /// The split of the kD-tree, the same in every process.
     pub regions: Regions,
-    /// The region this process draws.
-    pub region: usize,
+    /// The regions this process draws (see [`Regions::assign`]); each gives a partial
+    /// image of its own, since two regions of one process need not be neighbours along a
+    /// ray.
+    pub owned: Vec<usize>,
     /// The field's range over every process from this process's `[min, max]` (an MPI
     /// all-reduce of min and max), so that transfer functions default to the global range.
     pub range: Arc<dyn Fn([f64; 2]) -> Result<[f64; 2]> + Send + Sync>,
@@ -58,7 +60,7 @@ impl fmt::Debug for Share {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("Share")
             .field("regions", &self.regions.len())
-            .field("region", &self.region)
+            .field("owned", &self.owned)
             .finish()
     }
 }

@@ -96,8 +96,10 @@ impl BrickStore {
             None => vec![true; part.blocks().len()],
             Some(s) => {
                 let mut owned = vec![false; part.blocks().len()];
-                for &b in s.regions.blocks(s.region) {
-                    owned[b as usize] = true;
+                for &r in &s.owned {
+                    for &b in s.regions.blocks(r) {
+                        owned[b as usize] = true;
+                    }
                 }
                 owned
             }
@@ -150,28 +152,32 @@ impl BrickStore {
     /// reads (all, or those meeting its share), through `Share::range`: from the ranges
     /// of the patches read so far, reading the others one at a time per thread.
     fn data_range(&self, h: &Hierarchy, part: &Partition, field: usize) -> Result<[f64; 2]> {
-        let region = self.share.as_ref().map(|s| s.regions.bounds(s.region));
-        let jobs: Vec<(usize, usize)> = h
-            .levels()
-            .iter()
-            .enumerate()
-            .flat_map(|(l, lev)| {
+        let bounds: Option<Vec<([f64; 3], [f64; 3])>> = self
+            .share
+            .as_ref()
+            .map(|s| s.owned.iter().map(|&r| s.regions.bounds(r)).collect());
+        let (prob_lo, _) = part.domain_bounds();
+        let meets = |l: usize, bx: &IBox| match &bounds {
+            None => true,
+            Some(b) => {
                 let dx = part.level_dx()[l];
-                let (prob_lo, _) = part.domain_bounds();
-                lev.patches()
-                    .iter()
-                    .enumerate()
-                    .filter(move |(_, p)| match region {
-                        None => true,
-                        Some((lo, hi)) => (0..3).all(|a| {
-                            let plo = prob_lo[a] + p.bx.lo[a] as f64 * dx[a];
-                            let phi = prob_lo[a] + p.bx.hi[a] as f64 * dx[a];
-                            plo < hi[a] && phi > lo[a]
-                        }),
+                b.iter().any(|(lo, hi)| {
+                    (0..3).all(|a| {
+                        let plo = prob_lo[a] + bx.lo[a] as f64 * dx[a];
+                        let phi = prob_lo[a] + bx.hi[a] as f64 * dx[a];
+                        plo < hi[a] && phi > lo[a]
                     })
-                    .map(move |(p, _)| (l, p))
-            })
-            .collect();
+                })
+            }
+        };
+        let mut jobs: Vec<(usize, usize)> = Vec::new();
+        for (l, lev) in h.levels().iter().enumerate() {
+            for (p, patch) in lev.patches().iter().enumerate() {
+                if meets(l, &patch.bx) {
+                    jobs.push((l, p));
+                }
+            }
+        }
         let local = jobs
             .par_iter()
             .map(|&(l, p)| {
