@@ -460,6 +460,9 @@ pub fn run(args: &MovieArgs) -> Result<()> {
     if stale > 0 {
         println!("removed {stale} temporary files of an interrupted run");
     }
+    // A memory budget changes where bricks live, not the frames: left out of the record.
+    let mut recorded = p.scene.clone();
+    recorded.render.memory_budget = None;
     let record = MovieRecord {
         renderer: r.backend.is_slices().then_some("slices"),
         frames: args.frames,
@@ -469,7 +472,7 @@ pub fn run(args: &MovieArgs) -> Result<()> {
             CameraPath::Between { b, .. } => PathRecord::To { camera: *b },
         },
         outputs: p.series.outputs().iter().map(|o| &o.source).collect(),
-        scene: &p.scene,
+        scene: &recorded,
     };
     let has_frames = (0..args.frames).any(|i| dir.join(frame_name(i)).is_file());
     record.claim(dir, has_frames)?;

@@ -109,3 +109,39 @@ fn bad_budgets_name_the_flag_or_the_key() {
         "{err}"
     );
 }
+
+#[test]
+fn a_movie_under_a_budget_has_the_in_core_frames_and_resumes_under_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let movie = |out: &std::path::Path, extra: &[&str]| {
+        let mut args = vec![
+            "movie",
+            "--synth",
+            "data1",
+            "--orbit",
+            "90",
+            "--frames",
+            "2",
+            "--width",
+            "48",
+            "--height",
+            "40",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        amray_ok(&args)
+    };
+    movie(&a, &[]);
+    movie(&b, &["--memory-budget", "256KiB"]);
+    for f in ["frame_0000.png", "frame_0001.png"] {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // Another budget draws the same frames: the rerun reuses them.
+    let again = movie(&b, &["--memory-budget", "1MiB"]);
+    assert!(again.contains("2 reused"), "{again}");
+}
