@@ -331,6 +331,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             mib(r.peak_resident),
             crate::memory::peak_rss().map_or("unknown".into(), |b| format!("{:.1} MiB", mib(b)))
         );
+        if r.peak_resident > r.budget {
+            println!(
+                "note: one region's bricks and the patches they are made from took more than the budget; \
+                 patches larger than the budget are read again for every region that needs them \
+                 (amray convert --max-grid-size cuts them)"
+            );
+        }
     }
     write_image_with(&args.output, &image, &scene.tone_map, &fits)
         .with_context(|| format!("writing {}", args.output.display()))?;
