@@ -6,48 +6,14 @@
 //! reconstruction, centering, camera (the eye outside or inside the domain), with and
 //! without empty-space skipping and early termination.
 
-use std::sync::Arc;
+#[path = "common/two_fields.rs"]
+mod two_fields;
+use two_fields::{hierarchy, transfer_functions};
 
 use amray::camera::{Axis, Camera, Lens};
-use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, Kernel, RenderOptions};
-use amray::testing::{analytic_hierarchy, random_desc};
-use amray::{Centering, Hierarchy, Image};
-
-fn hierarchy(seed: u64, centering: Centering) -> Hierarchy {
-    let mut d = random_desc(seed, 3, centering);
-    d.fields = vec!["density".into(), "temperature".into()];
-    analytic_hierarchy(
-        d,
-        vec![
-            Arc::new(|x, _| 1.0 + 40.0 * (x[0] * x[0] + 0.3 * x[1]).sin().powi(4) + x[2]),
-            Arc::new(|x, _| 10f64.powf(2.0 + 4.0 * x[0].fract().abs())),
-        ],
-    )
-    .unwrap()
-}
-
-fn transfer_functions() -> Vec<TransferFunction> {
-    vec![
-        TransferFunction::Projection,
-        // Zero opacity (hence zero emission) over the lower half: skipping has work.
-        TransferFunction::Colormap(ColormapTf {
-            colormap: "inferno".into(),
-            scale: Scale::Log,
-            range: None,
-            opacity: Opacity::Linear {
-                points: vec![[0.0, 0.0], [0.45, 0.0], [0.7, 0.4], [1.0, 1.0]],
-            },
-            opacity_scale: 30.0,
-        }),
-        TransferFunction::Physical(PhysicalTf {
-            emission_scale: 2.0,
-            absorption_scale: 3.0,
-            ..PhysicalTf::default()
-        }),
-    ]
-}
+use amray::{Centering, Image};
 
 #[test]
 fn packet_and_scalar_loops_give_identical_images() {

@@ -152,32 +152,46 @@ impl Partition {
     /// Every block in an order where no block is behind a later one, as seen from `view`.
     pub fn view_order(&self, view: Viewpoint) -> Vec<u32> {
         let mut out = Vec::with_capacity(self.blocks.len());
+        self.walk_view_order(view, |node| match self.nodes[node as usize] {
+            Node::Leaf { block } => {
+                out.push(block);
+                true
+            }
+            Node::Split { .. } => false,
+        });
+        out
+    }
+
+    /// Visit nodes front to back as seen from `view`, from the root: `stop(node)` is
+    /// called on each node reached, and a node for which it returns true is not descended
+    /// into (leaves never are).
+    pub fn walk_view_order(&self, view: Viewpoint, mut stop: impl FnMut(u32) -> bool) {
         let mut stack = vec![self.root];
         while let Some(node) = stack.pop() {
-            match self.nodes[node as usize] {
-                Node::Leaf { block } => out.push(block),
-                Node::Split {
-                    axis,
-                    plane,
-                    low,
-                    high,
-                    ..
-                } => {
-                    let a = axis as usize;
-                    let low_is_near = match view {
-                        Viewpoint::Eye(e) => e[a] < plane,
-                        Viewpoint::Direction(d) => d[a] > 0.0,
-                    };
-                    let (near, far) = if low_is_near {
-                        (low, high)
-                    } else {
-                        (high, low)
-                    };
-                    stack.push(far);
-                    stack.push(near);
-                }
+            if stop(node) {
+                continue;
+            }
+            if let Node::Split {
+                axis,
+                plane,
+                low,
+                high,
+                ..
+            } = self.nodes[node as usize]
+            {
+                let a = axis as usize;
+                let low_is_near = match view {
+                    Viewpoint::Eye(e) => e[a] < plane,
+                    Viewpoint::Direction(d) => d[a] > 0.0,
+                };
+                let (near, far) = if low_is_near {
+                    (low, high)
+                } else {
+                    (high, low)
+                };
+                stack.push(far);
+                stack.push(near);
             }
         }
-        out
     }
 }

@@ -83,36 +83,10 @@ impl PacketScratch {
 }
 
 /// Integrate the camera rays through the centres of `pixels` (at most eight) as one
-/// packet (`scratch`: the tile's reused memory); `counters` gathers (samples, skipped
-/// sample positions).
-pub(super) fn cast_packet(
-    volume: &Volume,
-    frame: &Frame,
-    opts: &RenderOptions,
-    pixels: &[(u32, u32)],
-    scratch: &mut PacketScratch,
-    counters: &mut (u64, u64),
-) -> [RayState; PACKET] {
-    let pruned: &[bool] = if opts.skip_empty {
-        &volume.classes.pruned
-    } else {
-        &[]
-    };
-    let fresh = [RayState::default(); PACKET];
-    cast_packet_from(
-        volume,
-        frame,
-        opts,
-        pixels,
-        (pruned, &fresh),
-        scratch,
-        counters,
-    )
-}
-
-/// [`cast_packet`] continued from the states `from` (one per pixel, after the blocks met
-/// before), visiting only the kD nodes that `skip` does not mark. Lanes already opaque
-/// are returned unchanged.
+/// packet, continued from the states `from` (one per pixel, after the blocks met before;
+/// fresh states for a whole frame), visiting only the kD nodes that `pruned` does not
+/// mark (`scratch`: the tile's reused memory); `counters` gathers (samples, skipped
+/// sample positions). Lanes already opaque are returned unchanged.
 pub(super) fn cast_packet_from(
     volume: &Volume,
     frame: &Frame,

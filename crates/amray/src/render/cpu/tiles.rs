@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::Volume;
-use super::ray::{cast, cast_from};
+use super::ray::cast_from;
 #[cfg(target_arch = "x86_64")]
 use super::ray_packets;
 use crate::Image;
@@ -127,7 +127,8 @@ pub fn render_pass(
         .into_par_iter()
         .map(|t| {
             let (x0, y0) = ((tx0 + t % tiles_x) * TILE, (ty0 + t / tiles_x) * TILE);
-            let (out, samples, skipped) = pass_tile(volume, frame, opts, skip, shared, x0, y0);
+            let at = |x: u32, y: u32| shared[y as usize * w as usize + x as usize];
+            let (out, samples, skipped) = tile_rays(volume, frame, opts, skip, x0, y0, at);
             (x0, y0, out, samples, skipped)
         })
         .collect();
@@ -145,21 +146,21 @@ pub fn render_pass(
     stats
 }
 
-/// [`render_tile`] continued from `states` and restricted by `skip`.
-fn pass_tile(
+/// The rays of the tile at `(x0, y0)`, each continued from `at(x, y)` through the kD
+/// nodes `skip` does not mark, as ray packets where the CPU has AVX2 and the default
+/// loop is chosen, else ray by ray; with (samples, skipped) counts.
+fn tile_rays(
     volume: &Volume,
     frame: &Frame,
     opts: &RenderOptions,
     skip: &[bool],
-    states: &[RayState],
     x0: u32,
     y0: u32,
+    at: impl Fn(u32, u32) -> RayState,
 ) -> (Vec<RayState>, u64, u64) {
-    let w = frame.width();
-    let x1 = (x0 + TILE).min(w);
+    let x1 = (x0 + TILE).min(frame.width());
     let y1 = (y0 + TILE).min(frame.height());
     let (tw, th) = (x1 - x0, y1 - y0);
-    let at = |x: u32, y: u32| states[y as usize * w as usize + x as usize];
     let mut out = Vec::with_capacity((tw * th) as usize);
     let mut counters = (0u64, 0u64);
     #[cfg(target_arch = "x86_64")]
@@ -218,43 +219,12 @@ fn render_tile(
     x0: u32,
     y0: u32,
 ) -> (Vec<RayState>, u64, u64) {
-    let x1 = (x0 + TILE).min(frame.width());
-    let y1 = (y0 + TILE).min(frame.height());
-    let (tw, th) = (x1 - x0, y1 - y0);
-    let mut out = Vec::with_capacity((tw * th) as usize);
-    let mut counters = (0u64, 0u64);
-    #[cfg(target_arch = "x86_64")]
-    if opts.kernel == crate::render::Kernel::Rays && std::is_x86_feature_detected!("avx2") {
-        let (pw, ph) = ray_packets::PACKET_SIZE;
-        out.resize((tw * th) as usize, RayState::default());
-        let mut pixels = Vec::with_capacity((pw * ph) as usize);
-        let mut scratch = ray_packets::PacketScratch::new(volume);
-        for py in (y0..y1).step_by(ph as usize) {
-            for px in (x0..x1).step_by(pw as usize) {
-                pixels.clear();
-                for y in py..(py + ph).min(y1) {
-                    pixels.extend((px..(px + pw).min(x1)).map(|x| (x, y)));
-                }
-                let states = ray_packets::cast_packet(
-                    volume,
-                    frame,
-                    opts,
-                    &pixels,
-                    &mut scratch,
-                    &mut counters,
-                );
-                for (&(x, y), s) in pixels.iter().zip(states) {
-                    out[((y - y0) * tw + (x - x0)) as usize] = s;
-                }
-            }
-        }
-        return (out, counters.0, counters.1);
-    }
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
-            out.push(cast(volume, frame, opts, o, d, &mut counters));
-        }
-    }
-    (out, counters.0, counters.1)
+    let pruned: &[bool] = if opts.skip_empty {
+        &volume.classes.pruned
+    } else {
+        &[]
+    };
+    tile_rays(volume, frame, opts, pruned, x0, y0, |_, _| {
+        RayState::default()
+    })
 }

@@ -196,34 +196,13 @@ impl Regions {
             Viewpoint::Direction(frame.forward())
         };
         let mut out = Vec::with_capacity(self.len());
-        let mut stack = vec![part.root()];
-        while let Some(node) = stack.pop() {
-            if let Some(&r) = self.region_of_root.get(&node) {
+        part.walk_view_order(view, |node| match self.region_of_root.get(&node) {
+            Some(&r) => {
                 out.push(r);
-                continue;
+                true
             }
-            if let Node::Split {
-                axis,
-                plane,
-                low,
-                high,
-                ..
-            } = part.nodes()[node as usize]
-            {
-                let a = axis as usize;
-                let low_is_near = match view {
-                    Viewpoint::Eye(e) => e[a] < plane,
-                    Viewpoint::Direction(d) => d[a] > 0.0,
-                };
-                let (near, far) = if low_is_near {
-                    (low, high)
-                } else {
-                    (high, low)
-                };
-                stack.push(far);
-                stack.push(near);
-            }
-        }
+            None => false,
+        });
         out
     }
 
