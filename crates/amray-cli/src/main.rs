@@ -3,6 +3,8 @@
 
 mod commands;
 mod dataset;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod progress;
 
 use clap::{Parser, Subcommand};
@@ -40,6 +42,8 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    #[cfg(feature = "mpi")]
+    let mpi = mpi::start();
     let result = match cli.command {
         Command::Info(args) => commands::info::run(&args),
         Command::Convert(args) => commands::convert::run(&args),
@@ -51,6 +55,9 @@ fn main() {
         Command::View(args) => commands::view::run(*args),
         Command::Quality(args) => commands::quality::run(&args),
     };
+    // MPI ends (or, on an error on one of several ranks, aborts) before `exit`.
+    #[cfg(feature = "mpi")]
+    let result = mpi.finish(result);
     if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);

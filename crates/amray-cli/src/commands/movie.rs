@@ -10,7 +10,7 @@
 //! frames records what they depend on (`record`), and a rerun with other settings into
 //! the same directory is refused rather than mixing frames.
 
-mod record;
+pub(crate) mod record;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -364,13 +364,13 @@ pub fn render_series(args: &RenderArgs, paths: &[PathBuf]) -> Result<()> {
 }
 
 /// The file name of frame `i`.
-fn frame_name(i: u32) -> String {
+pub(crate) fn frame_name(i: u32) -> String {
     format!("frame_{i:04}.png")
 }
 
 /// Remove temporary files an interrupted run left in the frame directory (atomic
 /// writes name them `.frame_NNNN.png.tmp-PID`), returning how many.
-fn remove_stale_temps(dir: &Path) -> Result<usize> {
+pub(crate) fn remove_stale_temps(dir: &Path) -> Result<usize> {
     let mut n = 0;
     for e in std::fs::read_dir(dir).with_context(|| format!("listing {}", dir.display()))? {
         let e = e?;
@@ -385,7 +385,7 @@ fn remove_stale_temps(dir: &Path) -> Result<usize> {
 }
 
 /// Encode the frames as `movie.mp4` with ffmpeg, or say that it is missing.
-fn encode_mp4(dir: &Path) -> Result<()> {
+pub(crate) fn encode_mp4(dir: &Path) -> Result<()> {
     let run = Command::new("ffmpeg")
         .current_dir(dir)
         .args([
@@ -420,22 +420,32 @@ fn encode_mp4(dir: &Path) -> Result<()> {
     }
 }
 
-/// Run `amray movie`.
-pub fn run(args: &MovieArgs) -> Result<()> {
-    let r = &args.render;
+/// The frame directory, after the checks of the arguments that need no data.
+pub(crate) fn frame_dir(args: &MovieArgs) -> Result<&Path> {
     if args.frames == 0 {
         bail!("--frames must be at least 1");
     }
-    if r.reference {
+    if args.render.reference {
         bail!("--reference renders one image (amray render); a movie's frames use the ray casters");
     }
-    let dir = &r.output;
+    let dir = &args.render.output;
     if dir.extension().is_some_and(|e| e == "png") {
         bail!(
             "-o names the frame directory, not an image: got {}",
             dir.display()
         );
     }
+    Ok(dir)
+}
+
+/// Run `amray movie`.
+pub fn run(args: &MovieArgs) -> Result<()> {
+    #[cfg(feature = "mpi")]
+    if let Some(world) = crate::mpi::world() {
+        return crate::mpi::movie(args, world);
+    }
+    let r = &args.render;
+    let dir = frame_dir(args)?;
     let base_file = args.from.as_deref().or(r.scene.as_deref());
     let base = render::load_scene(base_file)?;
     let paths = expand_outputs(&r.paths)?;

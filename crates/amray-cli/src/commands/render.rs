@@ -219,6 +219,10 @@ fn parse_exposure(s: &str) -> Result<Exposure, String> {
 
 /// Run `amray render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
+    #[cfg(feature = "mpi")]
+    if let Some(world) = crate::mpi::world() {
+        return crate::mpi::render(args, world);
+    }
     ImageFormat::from_path(&args.output)?;
     let outputs = amray::series::expand_outputs(&args.paths)?;
     if outputs.len() > 1 || args.label_time {
@@ -295,19 +299,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         )?
     };
     bar.finish_and_clear();
-    if auto_exposure(args, &scene) {
-        scene.tone_map.exposure = Exposure::Auto.resolve(&image);
-    }
-    let fits = FitsHeader::for_view(
-        h.origin(),
-        &scene.field,
-        &scene.transfer_function,
-        &scene.camera,
-        scene.image.width,
-        scene.image.height,
-    );
-    write_image_with(&args.output, &image, &scene.tone_map, &fits)
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    write_output(args, &mut scene, h.origin(), &image)?;
     println!(
         "{}: {}x{} {} of {} in {:.3} s (kD-tree {:.3} s, bricks {:.3} s), {} samples ({:.1} Msamples/s), {} skipped",
         args.output.display(),
@@ -329,8 +321,31 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// Write `image` to `--output` with the scene's tone map, its exposure measured from the
+/// image first where it is automatic.
+pub(crate) fn write_output(
+    args: &RenderArgs,
+    scene: &mut Scene,
+    origin: &str,
+    image: &amray::Image,
+) -> Result<()> {
+    if auto_exposure(args, scene) {
+        scene.tone_map.exposure = Exposure::Auto.resolve(image);
+    }
+    let fits = FitsHeader::for_view(
+        origin,
+        &scene.field,
+        &scene.transfer_function,
+        &scene.camera,
+        image.width(),
+        image.height(),
+    );
+    write_image_with(&args.output, image, &scene.tone_map, &fits)
+        .with_context(|| format!("writing {}", args.output.display()))
+}
+
 /// The scene file named by `--scene`, read (its values are checked with the flags').
-pub(super) fn load_scene(path: Option<&std::path::Path>) -> Result<Option<Scene>> {
+pub(crate) fn load_scene(path: Option<&std::path::Path>) -> Result<Option<Scene>> {
     Ok(match path {
         Some(p) => Some(Scene::load(p)?),
         None => None,
@@ -349,7 +364,7 @@ pub(super) fn slice_exposure(args: &RenderArgs, scene: &Scene) -> Exposure {
 
 /// Whether the exposure is measured from the image: `--exposure auto`, or where no
 /// exposure is given, as the library's default policy says.
-pub(super) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
+pub(crate) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
     match args.exposure {
         Some(e) => e == Exposure::Auto,
         None => scene.auto_exposure_by_default(args.scene.is_some()),
@@ -357,7 +372,7 @@ pub(super) fn auto_exposure(args: &RenderArgs, scene: &Scene) -> bool {
 }
 
 /// The dataset: `path` (one of the command line's), `--synth`, or the scene's.
-pub(super) fn data_source(
+pub(crate) fn data_source(
     args: &RenderArgs,
     path: Option<&PathBuf>,
     base: Option<&Scene>,
@@ -387,7 +402,7 @@ pub(super) fn data_source(
 /// The scene to render: the base scene (or the library's defaults for `h`) with the
 /// flags applied, every value checked and named, when invalid, by its flag or its scene
 /// file and key; and where each value came from, for later checks.
-pub(super) fn build_scene(
+pub(crate) fn build_scene(
     args: &RenderArgs,
     base: Option<Scene>,
     base_file: Option<&std::path::Path>,

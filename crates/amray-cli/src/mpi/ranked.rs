@@ -1,0 +1,142 @@
+//! One rank's renderer: the split of the domain into one region per rank (the same on
+//! every rank: the partition and the costs are deterministic), this rank's share of the
+//! data behind a `CpuRenderer`, and a frame made of its partial image composited with
+//! every other rank's.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use amray::camera::Camera;
+use amray::optics::{Optics, TransferFunction};
+use amray::partition::Partition;
+use amray::render::{
+    CpuRenderer, MemoryBudget, Regions, RenderOptions, Residency, Share, block_costs,
+};
+use amray::{Hierarchy, Image};
+use amray_mpi::World;
+use amray_mpi::direct_send::direct_send;
+use amray_mpi::memory::peak_rss_bytes;
+use amray_mpi::traffic::Traffic;
+
+/// This rank's renderer over its region.
+pub struct Ranked {
+    renderer: CpuRenderer,
+    regions: Regions,
+    /// Seconds to build the partition, split it and build this rank's renderer.
+    pub setup_seconds: f64,
+}
+
+/// One composited frame as this rank saw it.
+pub struct RankFrame {
+    /// The whole image, on rank 0 only.
+    pub image: Option<Image>,
+    /// Seconds rendering this rank's partial image.
+    pub render_seconds: f64,
+    /// Seconds waiting for the slowest rank to finish rendering.
+    pub wait_seconds: f64,
+    /// Seconds compositing.
+    pub composite_seconds: f64,
+    /// What this rank sent and received.
+    pub traffic: Traffic,
+}
+
+impl Ranked {
+    /// Split `h` into one region per rank and build this rank's renderer of `field`.
+    pub fn new(
+        world: &'static World,
+        h: &Hierarchy,
+        field: &str,
+        memory_budget: Option<MemoryBudget>,
+    ) -> Result<Ranked> {
+        let start = Instant::now();
+        // The renderer builds the same partition again; the split needs it first.
+        let partition = Partition::build(h);
+        let costs = block_costs(h, &partition);
+        let regions = Regions::balanced(&partition, &costs, world.size())?;
+        let share = Share {
+            regions: regions.clone(),
+            region: world.rank(),
+            // Called by every rank in the same order (once per field sampled).
+            range: Arc::new(move |local| Ok(world.global_range(local))),
+        };
+        let renderer = CpuRenderer::with_residency(
+            h,
+            field,
+            Residency {
+                memory_budget,
+                share: Some(share),
+            },
+        )?;
+        Ok(Ranked {
+            renderer,
+            regions,
+            setup_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// `tf` compiled for the global range.
+    pub fn optics(&self, tf: &TransferFunction) -> Result<Optics> {
+        Ok(self.renderer.optics(tf)?)
+    }
+
+    /// Render this rank's partial image and composite every rank's, front to back in
+    /// the view's kD order.
+    pub fn frame(
+        &self,
+        world: &World,
+        camera: &Camera,
+        size: [u32; 2],
+        optics: &Optics,
+        opts: &RenderOptions,
+    ) -> Result<RankFrame> {
+        // Every rank starts together and composites together, so that the times say
+        // what rendering, waiting (imbalance) and compositing cost each.
+        world.barrier();
+        let start = Instant::now();
+        let (partial, _) = self
+            .renderer
+            .render(camera, size[0], size[1], optics, opts)?;
+        let render_seconds = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        world.barrier();
+        let wait_seconds = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let frame = camera.frame(size[0], size[1])?;
+        let order = self.regions.order(self.renderer.partition(), &frame);
+        let c = direct_send(world, &partial, &order)?;
+        Ok(RankFrame {
+            image: c.image,
+            render_seconds,
+            wait_seconds,
+            composite_seconds: start.elapsed().as_secs_f64(),
+            traffic: c.traffic,
+        })
+    }
+
+    /// What rank 0 prints of this rank's region: its blocks, its cost (samples) and the
+    /// milliseconds it took to set up (partition, split, bricks of its share).
+    pub fn region_figures(&self, rank: usize) -> [u64; 3] {
+        [
+            self.regions.blocks(rank).len() as u64,
+            self.regions.cost(rank),
+            (self.setup_seconds * 1e3) as u64,
+        ]
+    }
+}
+
+impl RankFrame {
+    /// What rank 0 prints for this rank: microseconds rendering, waiting and
+    /// compositing, bytes sent and received, and peak resident bytes.
+    pub fn figures(&self) -> [u64; 6] {
+        [
+            (self.render_seconds * 1e6) as u64,
+            (self.wait_seconds * 1e6) as u64,
+            (self.composite_seconds * 1e6) as u64,
+            self.traffic.sent,
+            self.traffic.received,
+            peak_rss_bytes().unwrap_or(0),
+        ]
+    }
+}
