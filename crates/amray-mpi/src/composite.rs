@@ -3,7 +3,7 @@
 //! identity, so that one rank's image passes unchanged, bit for bit.
 
 use crate::MpiError;
-use crate::pixels::{FLOATS_PER_PIXEL, identity, over_in_place};
+use crate::pixels::States;
 
 /// `order` names each of the `n` ranks' regions once.
 pub fn check_order(order: &[usize], n: usize) -> Result<(), MpiError> {
@@ -23,12 +23,13 @@ pub fn check_order(order: &[usize], n: usize) -> Result<(), MpiError> {
     }
 }
 
-/// One strip composited from the `order.len()` pieces laid one after another in
+/// One strip of `len` pixels composited from the pieces laid one after another in
 /// `pieces` (rank `i`'s at `i * len`), front to back in `order`.
-pub fn composite_strip(pieces: &[f32], len: usize, order: &[usize]) -> Vec<f32> {
-    let mut acc = identity(len / FLOATS_PER_PIXEL);
+pub fn composite_strip(pieces: &States, len: usize, order: &[usize]) -> States {
+    let mut acc = States::identity(len);
     for &r in order {
-        over_in_place(&mut acc, &pieces[r * len..(r + 1) * len]);
+        let at = r * len..(r + 1) * len;
+        acc.over(&pieces.radiance[at.clone()], &pieces.transmittance[at]);
     }
     acc
 }
@@ -39,12 +40,16 @@ mod tests {
     use crate::strips::Strips;
 
     /// Partial images of a 4 x 5 view, different per rank.
-    fn partials(n: usize) -> Vec<Vec<f32>> {
+    fn partials(n: usize) -> Vec<States> {
+        let f = |i: usize, r: usize| ((i * 5 + r * 13) % 17) as f32 / 17.0;
         (0..n)
-            .map(|r| {
-                (0..20 * FLOATS_PER_PIXEL)
-                    .map(|i| ((i * 5 + r * 13) % 17) as f32 / 17.0)
-                    .collect()
+            .map(|r| States {
+                radiance: (0..20)
+                    .map(|i| [f(i, r), f(i + 1, r), f(i + 2, r)])
+                    .collect(),
+                transmittance: (0..20)
+                    .map(|i| [f(i + 3, r), f(i + 4, r), f(i, r)])
+                    .collect(),
             })
             .collect()
     }
@@ -54,19 +59,30 @@ mod tests {
         for n in 1..=5 {
             let images = partials(n);
             let order: Vec<usize> = (0..n).rev().collect();
-            let mut whole = identity(20);
+            let mut whole = States::identity(20);
             for &r in &order {
-                over_in_place(&mut whole, &images[r]);
+                whole.over(&images[r].radiance, &images[r].transmittance);
             }
             let strips = Strips::new(4, 5, n);
-            let mut joined = Vec::new();
+            let mut joined = States {
+                radiance: Vec::new(),
+                transmittance: Vec::new(),
+            };
             for j in 0..n {
-                let f = strips.floats(j);
-                let pieces: Vec<f32> = images
-                    .iter()
-                    .flat_map(|im| im[f.clone()].to_vec())
-                    .collect();
-                joined.extend(composite_strip(&pieces, f.len(), &order));
+                let p = strips.pixels(j);
+                let pieces = States {
+                    radiance: images
+                        .iter()
+                        .flat_map(|s| s.radiance[p.clone()].to_vec())
+                        .collect(),
+                    transmittance: images
+                        .iter()
+                        .flat_map(|s| s.transmittance[p.clone()].to_vec())
+                        .collect(),
+                };
+                let s = composite_strip(&pieces, p.len(), &order);
+                joined.radiance.extend(s.radiance);
+                joined.transmittance.extend(s.transmittance);
             }
             assert_eq!(joined, whole, "n = {n}: bit for bit");
         }

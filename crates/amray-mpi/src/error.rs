@@ -1,19 +1,10 @@
-//! The errors of compositing: what a rank received does not fit the image it expects.
+//! The errors of compositing: counts MPI cannot address, an order that is no
+//! permutation of the ranks, and the library's own.
 
 /// An error of the MPI layer.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MpiError {
-    /// A partial image whose size differs from this rank's view.
-    #[error("partial image of {got} pixels, expected {expected} ({what})")]
-    ImageSize {
-        /// Pixels expected.
-        expected: usize,
-        /// Pixels given.
-        got: usize,
-        /// Which image.
-        what: &'static str,
-    },
     /// A count MPI cannot address (its counts are 32-bit).
     #[error("{what}: {count} values exceed MPI's 32-bit counts")]
     Count {

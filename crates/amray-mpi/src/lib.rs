@@ -5,7 +5,7 @@
 //!
 //! Without feature `mpi` (the workspace's default build, which needs no MPI) only the
 //! arithmetic is here:
-//! - [`pixels`]: partial images as flat buffers of six floats a pixel, and their
+//! - [`pixels`]: runs of pixels' ray states (radiance, transmittance) and their
 //!   front-to-back "over".
 //! - [`strips`]: the rows of the image each rank composites.
 //! - [`composite`]: one strip composited from every rank's piece, in the view's order.

@@ -1,11 +1,10 @@
 //! The strips of direct send: the image's rows cut into `n` runs of nearly equal
 //! height, strip `j` composited by rank `j`. Strips of rows keep each one a contiguous
-//! slice of the flat buffers (`pixels`); with more ranks than rows some strips are empty.
+//! run of an image's pixel arrays; with more ranks than rows some strips are empty.
 
 use std::ops::Range;
 
 use crate::MpiError;
-use crate::pixels::FLOATS_PER_PIXEL;
 
 /// MPI's count type (`int`), named here so that this module builds without MPI.
 pub type Count = i32;
@@ -44,22 +43,22 @@ impl Strips {
         at(j)..at(j + 1)
     }
 
-    /// The floats of strip `j` in a flat buffer of the whole image.
-    pub fn floats(&self, j: usize) -> Range<usize> {
-        let per_row = self.width as usize * FLOATS_PER_PIXEL;
+    /// The pixels of strip `j`, as indices into the image's row-major arrays.
+    pub fn pixels(&self, j: usize) -> Range<usize> {
+        let w = self.width as usize;
         let r = self.rows(j);
-        r.start as usize * per_row..r.end as usize * per_row
+        r.start as usize * w..r.end as usize * w
     }
 
-    /// Every strip's float count and offset in a flat buffer, as MPI's counts.
-    pub fn counts(&self) -> Result<(Vec<Count>, Vec<Count>), MpiError> {
-        let count = |v| mpi_count(v, "image strip");
+    /// Every strip's count and offset in values of `per_pixel` numbers a pixel, as
+    /// MPI's counts.
+    pub fn counts(&self, per_pixel: usize) -> Result<(Vec<Count>, Vec<Count>), MpiError> {
         let mut counts = Vec::with_capacity(self.n);
         let mut displs = Vec::with_capacity(self.n);
         for j in 0..self.n {
-            let f = self.floats(j);
-            counts.push(count(f.len())?);
-            displs.push(count(f.start)?);
+            let p = self.pixels(j);
+            counts.push(mpi_count(p.len() * per_pixel, "image strip")?);
+            displs.push(mpi_count(p.start * per_pixel, "image strip")?);
         }
         Ok((counts, displs))
     }
@@ -85,11 +84,9 @@ mod tests {
                 let d = s.rows(j).len() as i64 - s.rows(j - 1).len() as i64;
                 assert!(d.abs() <= 1, "heights differ by at most one row");
             }
-            let (c, d) = s.counts().unwrap();
-            assert_eq!(
-                c.iter().map(|&v| v as usize).sum::<usize>(),
-                3 * h as usize * 6
-            );
+            let (c, d) = s.counts(3).unwrap();
+            let total: usize = c.iter().map(|&v| v as usize).sum();
+            assert_eq!(total, 3 * h as usize * 3);
             assert_eq!(d[0], 0);
         }
     }

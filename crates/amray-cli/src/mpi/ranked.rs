@@ -32,10 +32,12 @@ pub struct Ranked {
 pub struct RankFrame {
     /// The whole image, on rank 0 only.
     pub image: Option<Image>,
-    /// Seconds rendering this rank's partial image.
+    /// Seconds from every rank's start to the composited image: the slowest rank's
+    /// partial image (with the classification of the bricks for new optics), then
+    /// compositing.
+    pub frame_seconds: f64,
+    /// Seconds in the tile loop of this rank's partial image.
     pub render_seconds: f64,
-    /// Seconds waiting for the slowest rank to finish rendering.
-    pub wait_seconds: f64,
     /// Seconds compositing.
     pub composite_seconds: f64,
     /// What this rank sent and received.
@@ -92,47 +94,49 @@ impl Ranked {
         opts: &RenderOptions,
     ) -> Result<RankFrame> {
         // Every rank starts together and composites together, so that the times say
-        // what rendering, waiting (imbalance) and compositing cost each.
+        // what a frame, the tile loops and compositing cost.
         world.barrier();
-        let start = Instant::now();
-        let (partial, _) = self
+        let frame_start = Instant::now();
+        let (partial, stats) = self
             .renderer
             .render(camera, size[0], size[1], optics, opts)?;
-        let render_seconds = start.elapsed().as_secs_f64();
-        let start = Instant::now();
         world.barrier();
-        let wait_seconds = start.elapsed().as_secs_f64();
         let start = Instant::now();
         let frame = camera.frame(size[0], size[1])?;
         let order = self.regions.order(self.renderer.partition(), &frame);
-        let c = direct_send(world, &partial, &order)?;
+        let c = direct_send(world, partial, &order)?;
         Ok(RankFrame {
             image: c.image,
-            render_seconds,
-            wait_seconds,
+            frame_seconds: frame_start.elapsed().as_secs_f64(),
+            // The tile loop's time, as `amray render` reports it in one process.
+            render_seconds: stats.seconds,
             composite_seconds: start.elapsed().as_secs_f64(),
             traffic: c.traffic,
         })
     }
 
-    /// What rank 0 prints of this rank's region: its blocks, its cost (samples) and the
-    /// milliseconds it took to set up (partition, split, bricks of its share).
-    pub fn region_figures(&self, rank: usize) -> [u64; 3] {
+    /// What rank 0 prints of this rank's region: its blocks, its cost (samples), the
+    /// milliseconds it took to set up (partition, split, bricks of its share), and the
+    /// bytes of field data and bricks it held at most and read.
+    pub fn region_figures(&self, rank: usize) -> [u64; 5] {
+        let held = self.renderer.residency_stats().unwrap_or_default();
         [
             self.regions.blocks(rank).len() as u64,
             self.regions.cost(rank),
             (self.setup_seconds * 1e3) as u64,
+            held.peak_resident,
+            held.bytes_read,
         ]
     }
 }
 
 impl RankFrame {
-    /// What rank 0 prints for this rank: microseconds rendering, waiting and
+    /// What rank 0 prints for this rank: microseconds for the frame, rendering and
     /// compositing, bytes sent and received, and peak resident bytes.
     pub fn figures(&self) -> [u64; 6] {
         [
+            (self.frame_seconds * 1e6) as u64,
             (self.render_seconds * 1e6) as u64,
-            (self.wait_seconds * 1e6) as u64,
             (self.composite_seconds * 1e6) as u64,
             self.traffic.sent,
             self.traffic.received,

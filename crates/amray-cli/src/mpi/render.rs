@@ -48,10 +48,9 @@ pub fn render(args: &RenderArgs, world: &'static World) -> Result<()> {
     };
     // Rank 0 from here on.
     cmd::write_output(args, &mut scene, h.origin(), &image)?;
-    // Every rank's render plus wait is the slowest rank's render.
-    let frame_us = figures.first().map_or(0, |f| f[0] + f[1] + f[2]);
+    let frame_us = figures.iter().map(|f| f[0]).max().unwrap_or(0);
     println!(
-        "{}: {}x{} {} of {} on {} ranks in {:.3} s (slowest render, then compositing)",
+        "{}: {}x{} {} of {} on {} ranks in {:.3} s (the slowest rank's partial image, then compositing)",
         args.output.display(),
         size[0],
         size[1],
@@ -68,11 +67,13 @@ pub fn render(args: &RenderArgs, world: &'static World) -> Result<()> {
     Ok(())
 }
 
-/// One line per rank: its region, times, bytes composited and peak memory.
-pub(super) fn print_report(figures: &[[u64; 6]], regions: &[[u64; 3]]) {
+/// One line per rank: its region, times, bytes composited, and memory: the field data
+/// and bricks it held at most, and its peak resident set.
+pub(super) fn print_report(figures: &[[u64; 6]], regions: &[[u64; 5]]) {
+    let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     for (r, (f, g)) in figures.iter().zip(regions).enumerate() {
         println!(
-            "rank {r}: {} blocks ({} samples), set-up {:.3} s, render {:.3} s, wait {:.3} s, composite {:.3} s, sent {} B, received {} B, peak RSS {:.1} MiB",
+            "rank {r}: {} blocks ({} samples), set-up {:.3} s, frame {:.3} s, tile loop {:.3} s, composite {:.3} s, sent {} B, received {} B, data held {:.1} MiB (read {:.1} MiB), peak RSS {:.1} MiB",
             g[0],
             g[1],
             g[2] as f64 * 1e-3,
@@ -81,7 +82,9 @@ pub(super) fn print_report(figures: &[[u64; 6]], regions: &[[u64; 3]]) {
             f[2] as f64 * 1e-6,
             f[3],
             f[4],
-            f[5] as f64 / (1u64 << 20) as f64,
+            mib(g[3]),
+            mib(g[4]),
+            mib(f[5]),
         );
     }
 }
