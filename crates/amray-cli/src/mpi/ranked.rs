@@ -38,6 +38,8 @@ pub struct RankFrame {
     pub frame_seconds: f64,
     /// Seconds in the tile loop of this rank's partial image.
     pub render_seconds: f64,
+    /// Samples this rank's rays took.
+    pub samples: u64,
     /// Seconds compositing.
     pub composite_seconds: f64,
     /// What this rank sent and received.
@@ -110,6 +112,7 @@ impl Ranked {
             frame_seconds: frame_start.elapsed().as_secs_f64(),
             // The tile loop's time, as `amray render` reports it in one process.
             render_seconds: stats.seconds,
+            samples: stats.samples,
             composite_seconds: start.elapsed().as_secs_f64(),
             traffic: c.traffic,
         })
@@ -132,8 +135,8 @@ impl Ranked {
 
 impl RankFrame {
     /// What rank 0 prints for this rank: microseconds for the frame, rendering and
-    /// compositing, bytes sent and received, and peak resident bytes.
-    pub fn figures(&self) -> [u64; 6] {
+    /// compositing, bytes sent and received, peak resident bytes, and samples.
+    pub fn figures(&self) -> [u64; 7] {
         [
             (self.frame_seconds * 1e6) as u64,
             (self.render_seconds * 1e6) as u64,
@@ -141,6 +144,7 @@ impl RankFrame {
             self.traffic.sent,
             self.traffic.received,
             peak_rss_bytes().unwrap_or(0),
+            self.samples,
         ]
     }
 }

@@ -69,16 +69,17 @@ pub fn render(args: &RenderArgs, world: &'static World) -> Result<()> {
 
 /// One line per rank: its region, times, bytes composited, and memory: the field data
 /// and bricks it held at most, and its peak resident set.
-pub(super) fn print_report(figures: &[[u64; 6]], regions: &[[u64; 5]]) {
+pub(super) fn print_report(figures: &[[u64; 7]], regions: &[[u64; 5]]) {
     let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
     for (r, (f, g)) in figures.iter().zip(regions).enumerate() {
         println!(
-            "rank {r}: {} blocks ({} samples), set-up {:.3} s, frame {:.3} s, tile loop {:.3} s, composite {:.3} s, sent {} B, received {} B, data held {:.1} MiB (read {:.1} MiB), peak RSS {:.1} MiB",
+            "rank {r}: {} blocks ({} samples), set-up {:.3} s, frame {:.3} s, tile loop {:.3} s ({:.1} Msamples/s), composite {:.3} s, sent {} B, received {} B, data held {:.1} MiB (read {:.1} MiB), peak RSS {:.1} MiB",
             g[0],
             g[1],
             g[2] as f64 * 1e-3,
             f[0] as f64 * 1e-6,
             f[1] as f64 * 1e-6,
+            f[6] as f64 / f[1].max(1) as f64,
             f[2] as f64 * 1e-6,
             f[3],
             f[4],
