@@ -97,7 +97,8 @@ pub fn movie(args: &MovieArgs, world: &'static World) -> Result<()> {
         Ok::<_, anyhow::Error>(image.unwrap_or_else(|| amray::Image::new(1, 1)))
     })?;
     let mut rendered = 0;
-    let mut last = None;
+    // The last frame's figures, not its image: one frame's image alive at a time.
+    let mut last = [0; 7];
     for i in 0..n {
         if missing[i as usize] == 0 {
             continue;
@@ -118,10 +119,9 @@ pub fn movie(args: &MovieArgs, world: &'static World) -> Result<()> {
             write_image_with(&dir.join(frame_name(i)), image, &tone, &fits)?;
         }
         rendered += 1;
-        last = Some(frame);
+        last = frame.figures();
     }
-    let figures = last.map(|f| f.figures()).unwrap_or_default();
-    let figures = world.gather_on_root(figures);
+    let figures = world.gather_on_root(last);
     let regions = world.gather_on_root(ranked.region_figures(world.rank()));
     if let (Some(figures), Some(regions)) = (figures, regions) {
         println!(
