@@ -125,6 +125,14 @@ fn synthetic_images_on_1_to_4_ranks_match_one_process() {
     matches_one_process(&args, dir.path());
 }
 
+/// The physical model samples two fields: each rank agrees on both ranges, in order.
+#[test]
+fn physical_model_images_on_1_to_4_ranks_match_one_process() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = words("render --synth data1 --tf physical --width 80 --height 64 --termination 1");
+    matches_one_process(&args, dir.path());
+}
+
 #[test]
 fn plotfile_images_on_1_to_4_ranks_match_one_process() {
     let dir = tempfile::tempdir().unwrap();
