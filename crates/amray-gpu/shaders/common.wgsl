@@ -91,6 +91,15 @@ struct Params {
     colour_lo: f32,
     colour_inv_step: f32,
     colour_last: f32,
+    // The pixels a pass casts, [origin, end) (the whole image but under a device budget,
+    // where a pass draws one region's rectangle), and whether it continues the rays the
+    // pixel buffer holds (a budgeted frame's passes after the first) instead of starting
+    // them.
+    origin_x: u32,
+    origin_y: u32,
+    end_x: u32,
+    end_y: u32,
+    resume: u32,
 };
 
 @group(0) @binding(0) var<uniform> fr: Frame;

@@ -24,6 +24,10 @@ const WG_X: u32 = 8u;
 const WG_Y: u32 = 8u;
 // Pipeline constant: prune invisible subtrees and skip invisible macrocells.
 override SKIP: bool;
+// Pipeline constant: a pass of a frame drawn region by region under a device budget:
+// the node flags skip what is outside the region (whatever SKIP), the pass covers the
+// region's pixel rectangle, and it continues the rays the pixel buffer holds.
+override REGION: bool;
 
 // The frame's output (group 1: bound per target, the scene's group 0 is kept between
 // frames). Radiance RGB of every pixel, then transmittance RGB of every pixel (two
@@ -173,14 +177,13 @@ fn clip(o: vec3<real>, d: vec3<real>, lo: vec3<real>, hi: vec3<real>, out_t: ptr
 }
 
 fn pruned(node: u32) -> bool {
-    return SKIP && tf_flag(node) != 0u;
+    return (SKIP || REGION) && tf_flag(node) != 0u;
 }
 
-// `Partition::traverse_pruned` over t in [0, inf), marching every visited block.
-fn integrate(o: vec3<real>, d: vec3<real>, counters: ptr<function, Counters>) -> Ray {
-    var ray: Ray;
-    ray.radiance = vec3<f32>(0.0);
-    ray.transmittance = vec3<f32>(1.0);
+// `Partition::traverse_pruned` over t in [0, inf), marching every visited block, from
+// the ray state `start` (the identity, or where the last region's pass left it).
+fn integrate(o: vec3<real>, d: vec3<real>, start: Ray, counters: ptr<function, Counters>) -> Ray {
+    var ray = start;
     var span: vec2<real>;
     if (!clip(o, d, fr.domain_lo, fr.domain_hi, &span)) {
         return ray;
@@ -263,26 +266,47 @@ fn main(
     var counters: Counters;
     counters.taken = 0u;
     counters.skipped = 0u;
-    if (gid.x < params.width && gid.y < params.height) {
-        var o: vec3<real>;
-        var d: vec3<real>;
-        camera_ray(gid.x, gid.y, &o, &d);
-        let ray = integrate(o, d, &counters);
-        let p = 3u * (gid.y * params.width + gid.x);
+    let px = gid.x + params.origin_x;
+    let py = gid.y + params.origin_y;
+    let resume = REGION && params.resume != 0u;
+    if (px < params.end_x && py < params.end_y) {
+        let p = 3u * (py * params.width + px);
         let t = 3u * params.width * params.height + p;
-        out_px[p] = ray.radiance.x;
-        out_px[p + 1u] = ray.radiance.y;
-        out_px[p + 2u] = ray.radiance.z;
-        out_px[t] = ray.transmittance.x;
-        out_px[t + 1u] = ray.transmittance.y;
-        out_px[t + 2u] = ray.transmittance.z;
+        var ray: Ray;
+        ray.radiance = vec3<f32>(0.0);
+        ray.transmittance = vec3<f32>(1.0);
+        if (resume) {
+            ray.radiance = vec3<f32>(out_px[p], out_px[p + 1u], out_px[p + 2u]);
+            ray.transmittance = vec3<f32>(out_px[t], out_px[t + 1u], out_px[t + 2u]);
+        }
+        // A ray already opaque stays as it is (the whole-frame cast stopped it there).
+        if (!resume || max_t(ray) >= params.stop_below) {
+            var o: vec3<real>;
+            var d: vec3<real>;
+            camera_ray(px, py, &o, &d);
+            ray = integrate(o, d, ray, &counters);
+            out_px[p] = ray.radiance.x;
+            out_px[p + 1u] = ray.radiance.y;
+            out_px[p + 2u] = ray.radiance.z;
+            out_px[t] = ray.transmittance.x;
+            out_px[t + 1u] = ray.transmittance.y;
+            out_px[t + 2u] = ray.transmittance.z;
+        }
     }
     atomicAdd(&wg_taken, counters.taken);
     atomicAdd(&wg_skipped, counters.skipped);
     workgroupBarrier();
     if (lid == 0u) {
+        // A budgeted frame's later passes add to the counts of the first, which covered
+        // the whole image (so had the most workgroups).
         let w = wid.y * nwg.x + wid.x;
-        wg_stats[2u * w] = atomicLoad(&wg_taken);
-        wg_stats[2u * w + 1u] = atomicLoad(&wg_skipped);
+        var taken = atomicLoad(&wg_taken);
+        var skipped = atomicLoad(&wg_skipped);
+        if (resume) {
+            taken += wg_stats[2u * w];
+            skipped += wg_stats[2u * w + 1u];
+        }
+        wg_stats[2u * w] = taken;
+        wg_stats[2u * w + 1u] = skipped;
     }
 }

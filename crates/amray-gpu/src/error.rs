@@ -96,6 +96,29 @@ pub enum Error {
         /// wgpu's message.
         reason: String,
     },
+    /// A device budget ([`GpuOptions::device_budget`](crate::GpuOptions::device_budget))
+    /// too small for what must be resident at once.
+    #[error(
+        "device budget of {budget} bytes is too small: {what} needs {need} bytes of brick storage on the device"
+    )]
+    DeviceBudget {
+        /// The budget, in bytes.
+        budget: u64,
+        /// What did not fit (one block's brick, or a region's bricks).
+        what: String,
+        /// Bytes of brick storage it needs.
+        need: u64,
+    },
+    /// The CPU renderer makes its bricks on demand (a memory budget), so it cannot hand
+    /// the GPU every brick at once.
+    #[error(
+        "the CPU renderer keeps its bricks out of core (memory budget of {memory_budget} bytes), so the \
+         GPU renderer cannot upload them all: give it a device budget too (GpuOptions::device_budget)"
+    )]
+    NeedsDeviceBudget {
+        /// The CPU renderer's memory budget, in bytes.
+        memory_budget: u64,
+    },
     /// A library error (unknown field, bad camera, reading data, ...).
     #[error(transparent)]
     Amray(#[from] amray::Error),

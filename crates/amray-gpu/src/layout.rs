@@ -40,7 +40,7 @@ pub(crate) const BRICK_BINDINGS: u32 = 4;
 pub(crate) const MAX_LEVELS: usize = 32;
 
 /// Where one brick's words are: binding and word offset.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct Place {
     pub chunk: u32,
     pub offset: u64,
@@ -75,14 +75,17 @@ fn u32_of(what: &'static str, v: u64) -> Result<u32> {
 }
 
 impl Layout {
-    /// Lay out `part` and its `bricks`, stored as `format`, for an adapter whose storage
-    /// bindings hold at most `binding_bytes` bytes.
+    /// Lay out `part` and its `bricks` (summaries will do: only their shapes and ranges
+    /// are read), stored as `format`, for an adapter whose storage bindings hold at most
+    /// `binding_bytes` bytes: every brick at a fixed place, or (`pool`: the words of each
+    /// of the pool's arrays, `pool.rs`) placed frame by frame in a pool of that size.
     pub fn new(
         part: &Partition,
         bricks: &Bricks,
         format: BrickFormat,
         binding_bytes: u64,
         adapter: &str,
+        pool: Option<&[u64]>,
     ) -> Result<Layout> {
         if part.level_dx().len() > MAX_LEVELS {
             return Err(Error::Unsupported {
@@ -91,41 +94,10 @@ impl Layout {
                 max: MAX_LEVELS as u64,
             });
         }
-        // Offsets are u32 word indices in the shader.
-        let cap = (binding_bytes / 4).min(u32::MAX as u64);
-        let too_large = |what: String, need: u64| Error::TooLarge {
-            adapter: adapter.to_string(),
-            what,
-            need_bytes: need,
-            binding_bytes,
-            bindings: BRICK_BINDINGS,
-            available_bytes: cap * 4 * BRICK_BINDINGS as u64,
+        let (places, chunk_len) = match pool {
+            Some(lens) => (vec![Place::default(); bricks.all().len()], lens.to_vec()),
+            None => fixed_places(bricks, format, binding_bytes, adapter)?,
         };
-        let mut places = Vec::with_capacity(bricks.all().len());
-        let mut chunk_len = vec![0u64];
-        for (i, b) in bricks.all().iter().enumerate() {
-            let len = format.words(b.values.len() as u64);
-            if len > cap {
-                return Err(too_large(format!("brick {i}"), len * 4));
-            }
-            if chunk_len.last().copied().unwrap_or(0) + len > cap {
-                chunk_len.push(0);
-            }
-            let chunk = chunk_len.len() - 1;
-            places.push(Place {
-                chunk: chunk as u32,
-                offset: chunk_len[chunk],
-            });
-            chunk_len[chunk] += len;
-        }
-        if chunk_len.len() > BRICK_BINDINGS as usize {
-            let total: u64 = bricks
-                .all()
-                .iter()
-                .map(|b| format.words(b.values.len() as u64) * 4)
-                .sum();
-            return Err(too_large("the field's bricks".into(), total));
-        }
 
         let nodes = part.nodes();
         let block_base = u32_of("kD-tree words", nodes.len() as u64 * NODE_WORDS as u64)?;
@@ -190,6 +162,72 @@ impl Layout {
             format,
             macros,
         })
+    }
+}
+
+/// Words of each brick of `bricks` in `format` (from its shape: summaries have no values).
+pub(crate) fn brick_words(bricks: &Bricks, format: BrickFormat) -> Vec<u64> {
+    bricks
+        .all()
+        .iter()
+        .map(|b| format.words(b.dims().iter().map(|&d| d as u64).product()))
+        .collect()
+}
+
+/// Every brick at a fixed place, binding after binding, and the words used in each.
+fn fixed_places(
+    bricks: &Bricks,
+    format: BrickFormat,
+    binding_bytes: u64,
+    adapter: &str,
+) -> Result<(Vec<Place>, Vec<u64>)> {
+    // Offsets are u32 word indices in the shader.
+    let cap = (binding_bytes / 4).min(u32::MAX as u64);
+    let too_large = |what: String, need: u64| Error::TooLarge {
+        adapter: adapter.to_string(),
+        what,
+        need_bytes: need,
+        binding_bytes,
+        bindings: BRICK_BINDINGS,
+        available_bytes: cap * 4 * BRICK_BINDINGS as u64,
+    };
+    let words = brick_words(bricks, format);
+    let mut places = Vec::with_capacity(words.len());
+    let mut chunk_len = vec![0u64];
+    for (i, &len) in words.iter().enumerate() {
+        if len > cap {
+            return Err(too_large(format!("brick {i}"), len * 4));
+        }
+        if chunk_len.last().copied().unwrap_or(0) + len > cap {
+            chunk_len.push(0);
+        }
+        let chunk = chunk_len.len() - 1;
+        places.push(Place {
+            chunk: chunk as u32,
+            offset: chunk_len[chunk],
+        });
+        chunk_len[chunk] += len;
+    }
+    if chunk_len.len() > BRICK_BINDINGS as usize {
+        let total = words.iter().sum::<u64>() * 4;
+        return Err(too_large("the field's bricks".into(), total));
+    }
+    Ok((places, chunk_len))
+}
+
+impl Layout {
+    /// Put block `b`'s brick at `place` (a pool's): in the place list and in its block
+    /// record, whose first vec4 (level, binding, offset, x samples) the host then writes.
+    pub fn set_place(&mut self, b: u32, place: Place) {
+        self.places[b as usize] = place;
+        let rec = self.block_base as usize + b as usize * BLOCK_WORDS;
+        self.words[rec + 1] = place.chunk;
+        self.words[rec + 2] = place.offset as u32;
+    }
+
+    /// The vec4 index of block `b`'s record in the words array.
+    pub fn record_element(&self, b: u32) -> u64 {
+        (self.block_base as u64 + b as u64 * BLOCK_WORDS as u64) / 4
     }
 }
 

@@ -20,7 +20,9 @@
 //!   maximum instead of 1e-3 (measured worst 2.4e-4 on data1 and data2; the derivation
 //!   is in the `format` module and at `F16_TOLERANCE` in `tests/gpu_matches_cpu.rs`).
 //! - Uploads are lazy: a brick is uploaded the first time a frame can read it, then kept
-//!   ([`GpuRenderer::uploads`] counts them).
+//!   ([`GpuRenderer::uploads`] counts them); or, under a device budget
+//!   ([`GpuOptions::device_budget`]), kept in a fixed pool, the least recently used
+//!   evicted, each frame drawn region by region (the same image).
 //! - [`SliceRenderer`] is the slice-based baseline of docs/design.md §7.1 on the same
 //!   device and resources: slice polygons rasterised back to front with hardware
 //!   blending into f32, f16 or u8 targets ([`Backend::Slices`]).
@@ -35,6 +37,7 @@ mod context;
 mod error;
 mod format;
 mod layout;
+mod pool;
 mod renderer;
 mod shader;
 mod slices;
@@ -48,7 +51,7 @@ pub use backend::{Backend, BackendChoice, Renderer};
 pub use context::{AdapterReport, GpuContext, adapter_info};
 pub use error::{Error, Result};
 pub use format::BrickFormat;
-pub use renderer::{GpuOptions, GpuRenderer, PreparedFrame, Target, UploadStats};
+pub use renderer::{BudgetFrame, GpuOptions, GpuRenderer, PreparedFrame, Target, UploadStats};
 pub use slices::SliceRenderer;
 pub use storage::Storage;
 pub use texture::frame_texture;

@@ -183,6 +183,8 @@ pub(crate) struct Variant {
     pub optics: u32,
     pub nearest: bool,
     pub skip: bool,
+    /// A pass of a frame drawn region by region (under a device budget).
+    pub region: bool,
 }
 
 /// The stages that read the scene's group: the ray caster's compute pass and the slice
@@ -296,6 +298,7 @@ impl Pipelines {
                     ("OPTICS", variant.optics as f64),
                     ("NEAREST", variant.nearest as u32 as f64),
                     ("SKIP", variant.skip as u32 as f64),
+                    ("REGION", variant.region as u32 as f64),
                 ];
                 let p = checked(device, "pipeline compilation", || {
                     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

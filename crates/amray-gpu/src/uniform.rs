@@ -122,9 +122,14 @@ pub(crate) struct Params {
     pub colour_lo: f32,
     pub colour_inv_step: f32,
     pub colour_last: f32,
+    pub origin_x: u32,
+    pub origin_y: u32,
+    pub end_x: u32,
+    pub end_y: u32,
+    pub resume: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<Params>() == 19 * 4);
+const _: () = assert!(std::mem::size_of::<Params>() == 24 * 4);
 
 #[cfg(test)]
 pub(crate) mod tests {
@@ -188,6 +193,11 @@ pub(crate) mod tests {
             ("colour_lo", offset_of!(Params, colour_lo)),
             ("colour_inv_step", offset_of!(Params, colour_inv_step)),
             ("colour_last", offset_of!(Params, colour_last)),
+            ("origin_x", offset_of!(Params, origin_x)),
+            ("origin_y", offset_of!(Params, origin_y)),
+            ("end_x", offset_of!(Params, end_x)),
+            ("end_y", offset_of!(Params, end_y)),
+            ("resume", offset_of!(Params, resume)),
         ]);
         assert_eq!(shader, host);
         assert_eq!(span, size_of::<Params>());

@@ -12,11 +12,14 @@
 
 use amray::camera::{Axis, Camera};
 use amray::optics::physical::PhysicalTf;
-use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
+use amray::optics::{Opacity, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, RenderOptions};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Centering, Hierarchy, Image};
-use amray_gpu::{BrickFormat, Error, GpuContext, GpuOptions, GpuRenderer, Storage};
+use amray_gpu::{BrickFormat, Error, GpuOptions, GpuRenderer, Storage};
+
+mod common;
+use common::{context, errors, physical, tfs};
 
 const SIZE: u32 = 96;
 /// f32 bricks: the GPU reads the CPU's samples exactly.
@@ -38,26 +41,6 @@ const TOLERANCE: f32 = 1e-3;
 /// (`data1_f16_gpu_matches_cpu_within_bound`), and a quantisation one bit coarser breaks
 /// the per-sample bound (`f16_decoding_stays_within_its_bound`).
 const F16_TOLERANCE: f32 = 2e-3;
-
-/// A device, or `None` (with a note) when there is no adapter and none is required.
-fn context() -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => {
-            eprintln!(
-                "adapter: {} ({}), f64 {}",
-                c.report.name, c.report.backend, c.report.shader_f64
-            );
-            Some(c)
-        }
-        Err(e) => {
-            if std::env::var("AMRAY_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("AMRAY_REQUIRE_GPU=1 but no GPU is usable: {e}");
-            }
-            eprintln!("note: skipping GPU test, no adapter: {e}");
-            None
-        }
-    }
-}
 
 fn hierarchy(preset: Preset, centering: Centering) -> Hierarchy {
     preset
@@ -82,57 +65,6 @@ fn renderer_with(h: &Hierarchy, bricks: BrickFormat) -> Option<GpuRenderer> {
     let gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
     assert_eq!(gpu.brick_format(), bricks);
     Some(gpu)
-}
-
-/// The transfer functions compared: projection, a log-scaled colormap with an
-/// invisible low range (skipping matters), a linear one, and the physical model
-/// (density and temperature, per-channel extinction strong enough to matter).
-fn tfs() -> Vec<(&'static str, TransferFunction)> {
-    vec![
-        ("projection", TransferFunction::Projection),
-        (
-            "colormap-log",
-            TransferFunction::Colormap(ColormapTf {
-                colormap: "inferno".into(),
-                scale: Scale::Log,
-                range: None,
-                opacity: Opacity::Linear {
-                    points: vec![[0.0, 0.0], [0.35, 0.0], [0.6, 0.3], [1.0, 1.0]],
-                },
-                opacity_scale: 4.0,
-            }),
-        ),
-        (
-            "colormap-linear",
-            TransferFunction::Colormap(ColormapTf {
-                opacity_scale: 20.0,
-                ..ColormapTf::default()
-            }),
-        ),
-        ("physical", physical()),
-    ]
-}
-
-fn physical() -> TransferFunction {
-    TransferFunction::Physical(PhysicalTf {
-        emission_scale: 500.0,
-        absorption_scale: 500.0,
-        temperature_range: [1e2, 1e6],
-        table_size: 256,
-        ..PhysicalTf::default()
-    })
-}
-
-/// `max |gpu − cpu|` over pixels and channels relative to the CPU image's maximum
-/// radiance, and the largest absolute transmittance difference.
-fn errors(gpu: &Image, cpu: &Image) -> (f32, f32) {
-    let mut tr = 0.0f32;
-    for (a, b) in gpu.transmittance().iter().zip(cpu.transmittance()) {
-        for c in 0..3 {
-            tr = tr.max((a[c] - b[c]).abs());
-        }
-    }
-    (gpu.radiance_error(cpu), tr)
 }
 
 /// The CPU image's largest radiance and smallest transmittance over pixels and channels.

@@ -4,12 +4,12 @@
 
 use amray::image::ToneMap;
 
-use super::output::not_prepared;
+use super::output::{not_prepared, pixel_bytes};
 use super::{GpuRenderer, PreparedFrame};
-use crate::Result;
 use crate::shader::{OUTPUT_GROUP, SCENE_GROUP};
 use crate::timer::KernelTimer;
 use crate::tone::check_texture;
+use crate::{Error, Result};
 
 /// Where [`GpuRenderer::encode`] writes a frame.
 #[derive(Clone, Copy, Debug)]
@@ -65,7 +65,20 @@ impl GpuRenderer {
             (Target::Buffer(_), Some((_, group))) => group,
             _ => &out.own,
         };
-        {
+        if frame.drawn {
+            // Drawn by `prepare`'s region passes into the renderer's own buffer.
+            if let Target::Buffer(buffer) = target {
+                if !buffer.usage().contains(wgpu::BufferUsages::COPY_DST) {
+                    return Err(Error::Target {
+                        what: format!("the target buffer ({} bytes)", buffer.size()),
+                        rule: "a frame drawn under a device budget is copied into it: it needs \
+                               the COPY_DST usage"
+                            .into(),
+                    });
+                }
+                enc.copy_buffer_to_buffer(&out.pixels, 0, buffer, 0, pixel_bytes(width, height));
+            }
+        } else {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("raycast"),
                 timestamp_writes: self.timer.as_ref().map(KernelTimer::pass_writes),
@@ -74,9 +87,10 @@ impl GpuRenderer {
             pass.set_bind_group(SCENE_GROUP, &scene.group, &[]);
             pass.set_bind_group(OUTPUT_GROUP, output, &[]);
             pass.dispatch_workgroups(frame.groups[0], frame.groups[1], 1);
-        }
-        if let Some(t) = &self.timer {
-            t.resolve(enc);
+            drop(pass);
+            if let Some(t) = &self.timer {
+                t.resolve(enc);
+            }
         }
         let own = match target {
             Target::Buffer(_) => false,

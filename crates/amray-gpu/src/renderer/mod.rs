@@ -29,12 +29,14 @@
 //! without re-uploading; only the small per-transfer-function words (table, pruned
 //! subtrees, invisible macrocells) are rewritten, and only when they change.
 
+mod budget;
 mod encode;
 mod output;
 mod prepare;
 mod readback;
 mod resources;
 
+pub use budget::BudgetFrame;
 pub use encode::Target;
 pub(crate) use output::PIXEL_BYTES;
 pub use prepare::PreparedFrame;
@@ -46,13 +48,14 @@ use amray::{Hierarchy, Image};
 
 use crate::array::{Element, GpuArray};
 use crate::context::{ErrorScopes, GpuContext};
-use crate::layout::Layout;
+use crate::layout::{Layout, brick_words};
 use crate::shader::{Pipelines, Specialisation, binding_counts};
 use crate::storage::{Storage, TextureShape};
 use crate::timer::KernelTimer;
 use crate::tone::TonePass;
 use crate::uniform::{Params, UNIFORM_BYTES, real_bytes};
 use crate::{BrickFormat, Error, Result};
+use budget::Budget;
 use output::Output;
 use resources::{BrickSet, SceneGroup, TfState};
 
@@ -78,6 +81,15 @@ pub struct GpuOptions {
     /// Texture layers of at most this many rows (of 2048 texels; below the adapter's
     /// limit): to exercise fields that span several layers.
     pub max_texture_rows: Option<u32>,
+    /// Bytes of brick storage the renderer may hold on the device (`None`: every brick
+    /// the frames read, resident for good). Under a budget the bricks live in a pool of
+    /// that size (split between the two fields of the physical model), and each frame
+    /// is drawn region by region in the view's order, uploading the bricks each region
+    /// reads that are not resident and evicting the least recently used: the same
+    /// image, bit for bit, with more uploads. Needed when the CPU renderer is out of
+    /// core (`amray::render::Residency::memory_budget`); a budget smaller than the
+    /// largest brick is [`Error::DeviceBudget`].
+    pub device_budget: Option<u64>,
 }
 
 /// What the renderer has moved to the GPU so far.
@@ -93,6 +105,9 @@ pub struct UploadStats {
     pub gpu_bytes: u64,
     /// The part of `gpu_bytes` in brick buffers (halved by f16 bricks).
     pub brick_gpu_bytes: u64,
+    /// The most bytes `brick_gpu_bytes` has been (under a device budget, at most the
+    /// budget).
+    pub peak_brick_gpu_bytes: u64,
 }
 
 /// Partition and bricks of one field on the GPU, ready to render from any view.
@@ -120,6 +135,8 @@ pub struct GpuRenderer {
     sets: Vec<BrickSet>,
     /// The scene's bind group, and what it binds.
     scene: Option<SceneGroup>,
+    /// The device budget and its brick pool, if there is one.
+    budget: Option<Budget>,
     /// The last `Params` written (a frame with equal ones writes none).
     last_params: Option<Params>,
     output: Option<Output>,
@@ -202,12 +219,30 @@ impl GpuRenderer {
             Storage::Texture => shape.capacity().saturating_mul(4),
         }
         .min(options.max_binding_bytes.unwrap_or(u64::MAX));
+        if cpu.is_out_of_core() && options.device_budget.is_none() {
+            return Err(Error::NeedsDeviceBudget {
+                memory_budget: cpu.residency_stats().map_or(0, |s| s.budget),
+            });
+        }
+        let summaries = cpu.bricks(&Optics::Projection);
+        let budget = match options.device_budget {
+            Some(bytes) => Some(Budget::new(
+                bytes,
+                brick_words(summaries, options.bricks),
+                cpu.partition(),
+                options.storage,
+                shape,
+                (binding_bytes / 4).min(u32::MAX as u64),
+            )?),
+            None => None,
+        };
         let layout = Layout::new(
             cpu.partition(),
-            cpu.bricks(&Optics::Projection),
+            summaries,
             options.bricks,
             binding_bytes,
             &adapter,
+            budget.as_ref().map(|b| b.lens(1)),
         )?;
         let wg = options.workgroup.unwrap_or([8, 8]);
         let wg_limits = [
@@ -289,6 +324,7 @@ impl GpuRenderer {
             tf: None,
             sets: Vec::new(),
             scene: None,
+            budget,
             last_params: None,
             output: None,
             tone,
@@ -344,6 +380,25 @@ impl GpuRenderer {
     /// What has been uploaded so far, and the GPU memory allocated.
     pub fn uploads(&self) -> UploadStats {
         self.uploads
+    }
+
+    /// The device budget ([`GpuOptions::device_budget`]), in bytes.
+    pub fn device_budget(&self) -> Option<u64> {
+        self.budget.as_ref().map(|b| b.bytes)
+    }
+
+    /// Bytes of the bricks `optics` samples first, all of them, as the device stores them.
+    pub(crate) fn brick_bytes(&self, optics: &Optics) -> u64 {
+        brick_words(self.cpu.bricks(optics), self.layout.format)
+            .iter()
+            .sum::<u64>()
+            * 4
+    }
+
+    /// What the last frame under a device budget did (regions, passes, uploads against
+    /// the least it could upload, evictions); `None` without a budget.
+    pub fn budget_frame(&self) -> Option<BudgetFrame> {
+        self.budget.as_ref().map(|b| b.last)
     }
 
     /// The shader constants this renderer compiles its shaders with (the slice

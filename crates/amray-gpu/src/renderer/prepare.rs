@@ -29,6 +29,9 @@ pub struct PreparedFrame {
     pub(super) groups: [u32; 2],
     pub(super) pipeline: usize,
     pub(super) start: Instant,
+    /// Drawn already (under a device budget, `prepare` casts the rays region by
+    /// region): `encode` records no ray casting.
+    pub(super) drawn: bool,
 }
 
 impl PreparedFrame {
@@ -61,9 +64,14 @@ impl GpuRenderer {
     ) -> Result<PreparedFrame> {
         let start = Instant::now();
         let groups = self.check_size(width, height)?;
-        let variant = self.prepare_scene(camera, width, height, optics, opts)?;
+        let (variant, params) = self.prepare_scene(camera, width, height, optics, opts)?;
         self.ensure_output(width, height)?;
         let pipeline = self.pipelines.compile(&self.ctx.device, variant)?;
+        let drawn = self.budget.is_some();
+        if drawn {
+            let frame = camera.frame(width, height)?;
+            self.draw_regions(&frame, optics, opts, params, pipeline, groups)?;
+        }
         Ok(PreparedFrame {
             serial: self.serial,
             width,
@@ -71,13 +79,16 @@ impl GpuRenderer {
             groups,
             pipeline,
             start,
+            drawn,
         })
     }
 
     /// What the ray caster and the slice renderer (`crate::slices`) both need for a
     /// frame: the transfer function's words, the bricks it can read resident, the
     /// scene's bind group, and the frame's uniforms written; the variant of the shader
-    /// constants the frame runs (`skip` as `opts` says).
+    /// constants the frame runs (`skip` as `opts` says) and the frame's `Params` (over
+    /// the whole image). Under a device budget the pool's sets are bound empty: the
+    /// region passes place the bricks.
     pub(crate) fn prepare_scene(
         &mut self,
         camera: &Camera,
@@ -85,13 +96,18 @@ impl GpuRenderer {
         height: u32,
         optics: &Optics,
         opts: &RenderOptions,
-    ) -> Result<Variant> {
+    ) -> Result<(Variant, Params)> {
         let frame = camera.frame(width, height)?;
         self.prepare_tf(optics)?;
-        let primary = self.make_resident(optics, false, opts.skip_empty)?;
-        let second = match optics {
-            Optics::Physical(_) => Some(self.make_resident(optics, true, opts.skip_empty)?),
-            _ => None,
+        let (primary, second) = if self.budget.is_some() {
+            self.pool_sets(optics)?
+        } else {
+            let primary = self.make_resident(optics, false, opts.skip_empty)?;
+            let second = match optics {
+                Optics::Physical(_) => Some(self.make_resident(optics, true, opts.skip_empty)?),
+                _ => None,
+            };
+            (primary, second)
         };
         self.scene_group(primary, second)?;
 
@@ -104,6 +120,7 @@ impl GpuRenderer {
             },
             nearest: opts.interpolation == Interpolation::Nearest && centred,
             skip: opts.skip_empty,
+            region: self.budget.is_some(),
         };
 
         let part = self.cpu.partition();
@@ -137,6 +154,11 @@ impl GpuRenderer {
             colour_lo: colour.0,
             colour_inv_step: colour.1,
             colour_last: colour.2,
+            origin_x: 0,
+            origin_y: 0,
+            end_x: width,
+            end_y: height,
+            resume: 0,
         };
         let q = &self.ctx.queue;
         q.write_buffer(&self.frame, 0, &reals.bytes(self.f64));
@@ -148,7 +170,7 @@ impl GpuRenderer {
         // The uniforms are this frame's now: a frame prepared before can no longer be
         // encoded.
         self.serial += 1;
-        Ok(variant)
+        Ok((variant, params))
     }
 
     /// The workgroups of a `width` x `height` frame, checked against the device's

@@ -59,7 +59,9 @@ impl GpuRenderer {
         };
         let (tx, rx) = std::sync::mpsc::channel();
         let mut reads = vec![&out.read_pixels, &out.read_stats];
-        reads.extend(self.timer.as_ref().map(KernelTimer::read_buffer));
+        // A frame drawn region by region is not timed (its passes are many).
+        let timed = self.timer.as_ref().filter(|_| !frame.drawn);
+        reads.extend(timed.map(KernelTimer::read_buffer));
         for b in &reads {
             let tx = tx.clone();
             b.map_async(wgpu::MapMode::Read, .., move |r| {
@@ -90,7 +92,7 @@ impl GpuRenderer {
         }
         out.read_pixels.unmap();
         out.read_stats.unmap();
-        self.kernel_seconds = match &self.timer {
+        self.kernel_seconds = match timed {
             Some(t) => t.seconds().map_err(read_err)?,
             None => None,
         };

@@ -24,10 +24,22 @@ pub(super) struct BrickSet {
     /// Which [`Bricks`](amray::brick::Bricks) of the CPU renderer these are: its address
     /// (the CPU renderer builds each field's bricks once and never moves them).
     key: usize,
-    chunks: Vec<GpuArray>,
+    pub chunks: Vec<GpuArray>,
     resident: Vec<bool>,
     /// How many of `resident` are true (a frame with all resident checks nothing).
     resident_count: usize,
+}
+
+impl BrickSet {
+    /// A set of pool arrays (`budget.rs`), whose residency the pool keeps.
+    pub fn pooled(key: usize, chunks: Vec<GpuArray>) -> BrickSet {
+        BrickSet {
+            key,
+            chunks,
+            resident: Vec::new(),
+            resident_count: 0,
+        }
+    }
 }
 
 /// The per-transfer-function words on the GPU, and what they were compiled from: a frame
@@ -36,8 +48,9 @@ pub(super) struct BrickSet {
 pub(super) struct TfState {
     optics: Optics,
     pub words: TfWords,
-    /// Node pruning and macrocell flags.
-    flags: GpuArray,
+    /// Node pruning and macrocell flags (a budgeted frame's passes write the node
+    /// flags of each region).
+    pub flags: GpuArray,
     table: GpuArray,
     /// Bumped whenever `flags` or `table` is a new array (the scene's bind group then
     /// binds the old one).
@@ -97,6 +110,7 @@ impl GpuRenderer {
                     self.uploads.brick_gpu_bytes += chunk.bytes();
                     chunks.push(chunk);
                 }
+                self.uploads.peak_brick_gpu_bytes = self.uploads.brick_gpu_bytes;
                 self.sets.push(BrickSet {
                     key,
                     chunks,

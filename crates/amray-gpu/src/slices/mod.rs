@@ -182,7 +182,14 @@ impl SliceRenderer {
         }
         let frame = camera.frame(width, height)?;
         let precision = opts.slice_precision;
-        let variant = self
+        if let Some(budget) = self.gpu.device_budget() {
+            return Err(Error::DeviceBudget {
+                budget,
+                what: "the slice renderer, which draws every block in one pass,".into(),
+                need: self.gpu.brick_bytes(optics),
+            });
+        }
+        let (variant, _) = self
             .gpu
             .prepare_scene(camera, width, height, optics, opts)?;
         let adapter = self.gpu.context().report.name.clone();
