@@ -12,10 +12,10 @@
 use amray::camera::{Camera, Lens};
 use amray::image::{ToneMap, to_rgb8};
 use amray::optics::{Optics, TransferFunction};
-use amray::render::{CpuRenderer, RenderOptions, bench_view};
+use amray::render::{CpuRenderer, RenderOptions, bench_view, block_costs};
 use amray::synth::{Preset, SynthOptions};
 use amray::{Hierarchy, Image};
-use amray_gpu::{Error, GpuContext, GpuRenderer, Target};
+use amray_gpu::{Error, GpuContext, GpuOptions, GpuRenderer, Target};
 
 /// Largest difference, in units of the 8-bit encoding, between a channel of the
 /// caller's texture and `to_rgb8` of the CPU image. Why 1: the GPU's radiance differs
@@ -75,13 +75,20 @@ type Setup = (
     Camera,
 );
 
-/// The [`Setup`] of `tf`, or `None` without an adapter (see [`caller_device`]).
-fn setup(tf: &TransferFunction) -> Option<Setup> {
+/// The [`Setup`] of `tf` (with a device budget of a quarter of the bricks when
+/// `budgeted`: frames drawn region by region), or `None` without an adapter (see
+/// [`caller_device`]).
+fn setup(tf: &TransferFunction, budgeted: bool) -> Option<Setup> {
     let (adapter, device, queue) = caller_device(wgpu::Limits::default())?;
     let ctx = GpuContext::from_device(device.clone(), queue.clone(), adapter.get_info()).unwrap();
     let h = Preset::Data1.generate(&SynthOptions::default()).unwrap();
     let cpu = CpuRenderer::new(&h, "density").unwrap();
-    let gpu = GpuRenderer::with_options(ctx, cpu, Default::default()).unwrap();
+    let bricks: u64 = block_costs(&h, cpu.partition()).iter().sum::<u64>() * 4;
+    let options = GpuOptions {
+        device_budget: budgeted.then_some(bricks / 4),
+        ..GpuOptions::default()
+    };
+    let gpu = GpuRenderer::with_options(ctx, cpu, options).unwrap();
     let optics = gpu.optics(tf).unwrap();
     let camera = camera(&h);
     Some((device, queue, h, gpu, optics, camera))
@@ -183,7 +190,8 @@ fn encode_frame(
 /// within [`RGB8_BOUND`], alpha opaque; and the comparison can tell tone maps apart.
 #[test]
 fn a_callers_texture_holds_the_cpu_image_tone_mapped() {
-    let Some((device, queue, _, mut gpu, optics, camera)) = setup(&bench_view::colormap_tf())
+    let Some((device, queue, _, mut gpu, optics, camera)) =
+        setup(&bench_view::colormap_tf(), false)
     else {
         return;
     };
@@ -255,10 +263,18 @@ fn a_callers_texture_holds_the_cpu_image_tone_mapped() {
 
 /// Into the caller's storage buffer: the radiance and transmittance planes of the image
 /// `render` reads back, bit for bit, after a frame from another camera (so the buffer
-/// holds this frame, not a leftover).
+/// holds this frame, not a leftover); under a device budget too (the frame is then
+/// copied into the buffer, which needs `COPY_DST`: without it, a typed error).
 #[test]
 fn a_callers_buffer_holds_the_read_back_image() {
-    let Some((device, queue, h, mut gpu, optics, camera)) = setup(&bench_view::colormap_tf())
+    for budgeted in [false, true] {
+        callers_buffer_holds_the_read_back_image(budgeted);
+    }
+}
+
+fn callers_buffer_holds_the_read_back_image(budgeted: bool) {
+    let Some((device, queue, h, mut gpu, optics, camera)) =
+        setup(&bench_view::colormap_tf(), budgeted)
     else {
         return;
     };
@@ -269,9 +285,24 @@ fn a_callers_buffer_holds_the_read_back_image() {
     let target = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("caller's radiance"),
         size: bytes,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | copy_dst(budgeted),
         mapped_at_creation: false,
     });
+    if budgeted {
+        assert!(gpu.budget_frame().is_some_and(|f| f.passes > 1));
+        let no_copy = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let frame = gpu
+            .prepare(&camera, SIZE[0], SIZE[1], &optics, &Default::default())
+            .unwrap();
+        let mut enc = device.create_command_encoder(&Default::default());
+        let refused = gpu.encode(&frame, &mut enc, Target::Buffer(&no_copy));
+        assert!(matches!(refused, Err(Error::Target { .. })), "{refused:?}");
+    }
     let other = Camera::overview(h.geometry(), 40.0);
     encode_frame(&mut gpu, &other, &optics, Target::Buffer(&target));
     encode_frame(&mut gpu, &camera, &optics, Target::Buffer(&target));
@@ -292,13 +323,23 @@ fn a_callers_buffer_holds_the_read_back_image() {
     assert_eq!(got.transmittance(), want.transmittance());
 }
 
+/// `COPY_DST` when `budgeted` (the usage a budgeted frame's copy needs), else none.
+fn copy_dst(budgeted: bool) -> wgpu::BufferUsages {
+    if budgeted {
+        wgpu::BufferUsages::COPY_DST
+    } else {
+        wgpu::BufferUsages::empty()
+    }
+}
+
 /// What does not fit is a typed error naming the target, and nothing is encoded: a
 /// texture of another size or without storage use, a buffer too small or without
 /// storage use, a frame that is not the last prepared, a read-back of a frame written
 /// to the caller's buffer; a device below the renderer's limits is refused.
 #[test]
 fn targets_that_do_not_fit_are_typed_errors() {
-    let Some((device, queue, _, mut gpu, optics, camera)) = setup(&TransferFunction::Projection)
+    let Some((device, queue, _, mut gpu, optics, camera)) =
+        setup(&TransferFunction::Projection, false)
     else {
         return;
     };

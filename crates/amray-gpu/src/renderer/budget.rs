@@ -341,6 +341,7 @@ impl GpuRenderer {
         // The host's bricks first (made on demand out of core), while the GPU runs the
         // pass before.
         let (primary, second) = self.cpu.region_bricks(optics, &upload)?;
+        let made = start.elapsed();
         if let Some(index) = previous {
             self.ctx
                 .device
@@ -353,6 +354,8 @@ impl GpuRenderer {
                     reason: e.to_string(),
                 })?;
         }
+        // Host time only: the wait for the pass before is the GPU's.
+        let writes = std::time::Instant::now();
         let format = self.layout.format;
         let mut staged = Vec::new();
         let mut bytes = 0;
@@ -392,7 +395,7 @@ impl GpuRenderer {
             self.words
                 .write(&self.ctx.queue, first, bytemuck::cast_slice(words));
         }
-        self.uploads.seconds += start.elapsed().as_secs_f64();
+        self.uploads.seconds += (made + writes.elapsed()).as_secs_f64();
         Ok(bytes)
     }
 
