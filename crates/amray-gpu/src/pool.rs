@@ -35,6 +35,32 @@ pub(crate) fn fit_words(storage: Storage, shape: TextureShape, bytes: u64) -> u6
     }
 }
 
+/// The words of each array of a pool of at most `bytes` (up to `max_arrays` arrays of
+/// at most `binding_words` words): each the most that the bytes left allow, so that a
+/// texture pool rounded down to whole layers holds the rest in rows of another array.
+pub(crate) fn split(
+    storage: Storage,
+    shape: TextureShape,
+    bytes: u64,
+    binding_words: u64,
+    max_arrays: usize,
+) -> Vec<u64> {
+    let mut lens = Vec::new();
+    let mut left = bytes;
+    while lens.len() < max_arrays.max(1) {
+        let words = fit_words(storage, shape, left.min(binding_words.saturating_mul(4)));
+        if words == 0 {
+            break;
+        }
+        lens.push(words);
+        left -= words * 4;
+    }
+    if lens.is_empty() {
+        lens.push(0);
+    }
+    lens
+}
+
 /// Where each block's brick is in the pool's arrays, what is free, and when each brick
 /// was last used.
 #[derive(Debug)]
@@ -188,6 +214,25 @@ mod tests {
         for (c, o, l) in runs {
             assert!(o + l <= lens[c as usize]);
         }
+    }
+
+    #[test]
+    fn a_pool_split_over_arrays_stays_within_its_bytes() {
+        use super::{ROW, split};
+        use crate::storage::{Storage, TextureShape};
+        let shape = TextureShape::new(&wgpu::Limits::default(), None);
+        let layer = (1u64 << shape.layer_shift) * 4;
+        let row = ROW as u64 * 4;
+        // Two and a half layers: two whole layers, then the half in rows.
+        let bytes = 5 * layer / 2 + 100;
+        let lens = split(Storage::Texture, shape, bytes, u64::MAX / 8, 4);
+        assert_eq!(lens, vec![2 * layer / 4, layer / 2 / 4]);
+        assert!(lens.iter().sum::<u64>() * 4 <= bytes);
+        assert!(bytes - lens.iter().sum::<u64>() * 4 < row);
+        // Capped by the bindings' size and number.
+        let lens = split(Storage::Buffer, shape, 1000, 40, 3);
+        assert_eq!(lens, vec![40, 40, 40]);
+        assert_eq!(split(Storage::Texture, shape, row - 1, 1 << 30, 4), vec![0]);
     }
 
     #[test]

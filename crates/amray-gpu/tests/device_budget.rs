@@ -4,7 +4,8 @@
 //! colormap and the physical model, perspective and orthographic, the eye inside the
 //! domain too, with and without skipping; it agrees with the CPU within the bound of
 //! `tests/gpu_matches_cpu.rs`; the brick memory it holds never exceeds the budget; a
-//! host renderer out of core works under a device budget and is refused without one;
+//! host renderer out of core works under a device budget (its pool over several
+//! bindings) and is refused without one;
 //! and a budget smaller than a brick is a typed error naming it.
 //!
 //! Runs on whatever adapter exists (Mesa lavapipe in CI). Without one the tests print a
@@ -34,9 +35,16 @@ fn brick_bytes(h: &Hierarchy) -> u64 {
     block_costs(h, &part).iter().sum::<u64>() * 4
 }
 
-fn budgeted(ctx: GpuContext, cpu: CpuRenderer, bytes: u64) -> amray_gpu::Result<GpuRenderer> {
+/// A renderer under a device budget of `bytes`, its bindings at most `binding` bytes.
+fn budgeted(
+    ctx: GpuContext,
+    cpu: CpuRenderer,
+    bytes: u64,
+    binding: Option<u64>,
+) -> amray_gpu::Result<GpuRenderer> {
     let options = GpuOptions {
         device_budget: Some(bytes),
+        max_binding_bytes: binding,
         ..GpuOptions::default()
     };
     GpuRenderer::with_options(ctx, cpu, options)
@@ -86,7 +94,7 @@ fn a_budgeted_frame_is_the_unbudgeted_image_bit_for_bit() {
     };
     let budget = brick_bytes(&h) / 4;
     let mut full = GpuRenderer::with_context(a, CpuRenderer::new(&h, "density").unwrap()).unwrap();
-    let mut pooled = budgeted(b, CpuRenderer::new(&h, "density").unwrap(), budget).unwrap();
+    let mut pooled = budgeted(b, CpuRenderer::new(&h, "density").unwrap(), budget, None).unwrap();
     assert_eq!(pooled.device_budget(), Some(budget));
     assert!(full.budget_frame().is_none());
     let (mut evictions, mut most_regions) = (0, 0);
@@ -145,7 +153,9 @@ fn an_out_of_core_host_needs_a_device_budget_and_works_under_one() {
         other => panic!("expected NeedsDeviceBudget, got {other:?}"),
     }
     let mut full = GpuRenderer::with_context(b, CpuRenderer::new(&h, "density").unwrap()).unwrap();
-    let mut pooled = budgeted(c, out_of_core(), bytes / 4).unwrap();
+    // The pool over three bindings, as a budget beyond one binding's size is.
+    let mut pooled = budgeted(c, out_of_core(), bytes / 4, Some(bytes / 12)).unwrap();
+    assert_eq!(pooled.binding_count(), 3);
     for (tf_name, tf) in tfs() {
         let optics = full.optics(&tf).unwrap();
         assert_eq!(
@@ -170,7 +180,7 @@ fn an_out_of_core_host_needs_a_device_budget_and_works_under_one() {
 fn a_budget_below_one_brick_is_a_typed_error_naming_it() {
     let h = data1();
     let Some(ctx) = context() else { return };
-    match budgeted(ctx, CpuRenderer::new(&h, "density").unwrap(), 4096) {
+    match budgeted(ctx, CpuRenderer::new(&h, "density").unwrap(), 4096, None) {
         Err(e @ Error::DeviceBudget { budget, need, .. }) => {
             assert_eq!(budget, 4096);
             assert!(need > budget, "{need}");

@@ -22,7 +22,7 @@ use super::resources::BrickSet;
 use crate::array::{Element, GpuArray};
 use crate::context::ErrorScopes;
 use crate::layout::BRICK_BINDINGS;
-use crate::pool::{BrickPool, fit_words};
+use crate::pool::{BrickPool, split};
 use crate::shader::{OUTPUT_GROUP, SCENE_GROUP};
 use crate::storage::{Storage, TextureShape};
 use crate::uniform::Params;
@@ -74,15 +74,18 @@ impl Budget {
         shape: TextureShape,
         binding_words: u64,
     ) -> Result<Budget> {
-        let chunks = (budget / 4)
-            .div_ceil(binding_words.max(1))
-            .clamp(1, BRICK_BINDINGS as u64);
-        let lens = [1u64, 2].map(|fields| {
-            let per_chunk = fit_words(storage, shape, budget / fields / chunks).min(binding_words);
-            vec![per_chunk; chunks as usize]
-        });
+        let one = split(
+            storage,
+            shape,
+            budget,
+            binding_words,
+            BRICK_BINDINGS as usize,
+        );
+        // The second field's arrays mirror the first's: as many bindings at most.
+        let two = split(storage, shape, budget / 2, binding_words, one.len());
+        let largest = one.iter().copied().max().unwrap_or(0);
         if let Some((i, &w)) = words.iter().enumerate().max_by_key(|&(_, &w)| w)
-            && w > lens[0][0]
+            && w > largest
         {
             return Err(Error::DeviceBudget {
                 budget,
@@ -98,7 +101,7 @@ impl Budget {
         }
         Ok(Budget {
             bytes: budget,
-            lens,
+            lens: [one, two],
             words,
             leaf,
             regions: [None, None],
@@ -154,8 +157,9 @@ impl GpuRenderer {
             self.uploads.brick_gpu_bytes -= bytes;
         }
         let lens = budget.lens(fields).to_vec();
+        let largest = lens.iter().copied().max().unwrap_or(0);
         if let Some((i, &w)) = budget.words.iter().enumerate().max_by_key(|&(_, &w)| w)
-            && w > lens[0]
+            && w > largest
         {
             return Err(Error::DeviceBudget {
                 budget: budget.bytes,
