@@ -15,7 +15,7 @@
 use std::collections::BTreeMap;
 
 use crate::layout::Place;
-use crate::storage::{ROW, Storage, TextureShape};
+use crate::storage::{LAYER_ROWS, ROW, Storage, TextureShape};
 
 /// Words of brick storage an array may have so that its allocation (rounded up by
 /// buffers to 16 bytes, by textures to whole rows or layers) takes at most `bytes`.
@@ -35,9 +35,11 @@ pub(crate) fn fit_words(storage: Storage, shape: TextureShape, bytes: u64) -> u6
     }
 }
 
-/// The words of each array of a pool of at most `bytes` (up to `max_arrays` arrays of
-/// at most `binding_words` words): each the most that the bytes left allow, so that a
-/// texture pool rounded down to whole layers holds the rest in rows of another array.
+/// The words of each array of a pool of at most `bytes`: as few arrays as bindings of
+/// `binding_words` allow (at most `max_arrays`), the bytes divided evenly. Not more
+/// arrays to hold what rounding leaves: a brick read that must choose its binding costs
+/// the shader far more (twice the frame time on lavapipe, bench/gpu_budget.md) than
+/// the rounding, which [`layer_rows`] keeps small.
 pub(crate) fn split(
     storage: Storage,
     shape: TextureShape,
@@ -45,20 +47,24 @@ pub(crate) fn split(
     binding_words: u64,
     max_arrays: usize,
 ) -> Vec<u64> {
-    let mut lens = Vec::new();
-    let mut left = bytes;
-    while lens.len() < max_arrays.max(1) {
-        let words = fit_words(storage, shape, left.min(binding_words.saturating_mul(4)));
-        if words == 0 {
-            break;
-        }
-        lens.push(words);
-        left -= words * 4;
+    let arrays = (bytes / 4)
+        .div_ceil(binding_words.max(1))
+        .clamp(1, max_arrays.max(1) as u64);
+    let words = fit_words(storage, shape, bytes / arrays).min(binding_words);
+    vec![words; arrays as usize]
+}
+
+/// Rows per texture layer for a pool of `budget` bytes in textures of at most
+/// `max_layers` layers: the fewest (a power of two from 16 to [`LAYER_ROWS`]) with
+/// which one texture holds the budget, so that rounding the pool down to whole layers
+/// loses less than a layer, at most 1/1024 of the budget (2048 layers, as lavapipe and
+/// an H100 allow) or 128 KiB.
+pub(crate) fn layer_rows(budget: u64, max_layers: u32) -> u32 {
+    let mut rows = 16;
+    while rows < LAYER_ROWS && budget > max_layers as u64 * rows as u64 * ROW as u64 * 4 {
+        rows *= 2;
     }
-    if lens.is_empty() {
-        lens.push(0);
-    }
-    lens
+    rows
 }
 
 /// Where each block's brick is in the pool's arrays, what is free, and when each brick
@@ -218,21 +224,35 @@ mod tests {
 
     #[test]
     fn a_pool_split_over_arrays_stays_within_its_bytes() {
-        use super::{ROW, split};
+        use super::{ROW, layer_rows, split};
         use crate::storage::{Storage, TextureShape};
-        let shape = TextureShape::new(&wgpu::Limits::default(), None);
+        let limits = wgpu::Limits::default();
+        let budget = 5_803_987u64;
+        let rows = layer_rows(budget, limits.max_texture_array_layers);
+        assert_eq!(rows, 16, "{} layers", limits.max_texture_array_layers);
+        let shape = TextureShape::new(&limits, Some(rows));
         let layer = (1u64 << shape.layer_shift) * 4;
-        let row = ROW as u64 * 4;
-        // Two and a half layers: two whole layers, then the half in rows.
-        let bytes = 5 * layer / 2 + 100;
-        let lens = split(Storage::Texture, shape, bytes, u64::MAX / 8, 4);
-        assert_eq!(lens, vec![2 * layer / 4, layer / 2 / 4]);
-        assert!(lens.iter().sum::<u64>() * 4 <= bytes);
-        assert!(bytes - lens.iter().sum::<u64>() * 4 < row);
-        // Capped by the bindings' size and number.
-        let lens = split(Storage::Buffer, shape, 1000, 40, 3);
-        assert_eq!(lens, vec![40, 40, 40]);
-        assert_eq!(split(Storage::Texture, shape, row - 1, 1 << 30, 4), vec![0]);
+        let lens = split(Storage::Texture, shape, budget, u64::MAX / 8, 4);
+        assert_eq!(lens.len(), 1);
+        assert!(
+            lens[0] * 4 <= budget && budget - lens[0] * 4 < layer,
+            "{lens:?}"
+        );
+        // Below a layer, whole rows.
+        let lens = split(
+            Storage::Texture,
+            shape,
+            3 * ROW as u64 * 4 + 5,
+            u64::MAX / 8,
+            4,
+        );
+        assert_eq!(lens, vec![3 * ROW as u64]);
+        // As many arrays as the bindings' size needs, at most `max_arrays`.
+        assert_eq!(split(Storage::Buffer, shape, 1000, 100, 4), vec![80; 3]);
+        assert_eq!(split(Storage::Buffer, shape, 1000, 40, 3), vec![40; 3]);
+        // Budgets beyond one texture of 16-row layers take taller layers.
+        assert_eq!(layer_rows(1 << 40, 2048), 256);
+        assert_eq!(layer_rows(300 << 20, 2048), 32);
     }
 
     #[test]

@@ -154,7 +154,7 @@ fn an_out_of_core_host_needs_a_device_budget_and_works_under_one() {
     }
     let mut full = GpuRenderer::with_context(b, CpuRenderer::new(&h, "density").unwrap()).unwrap();
     // The pool over three bindings, as a budget beyond one binding's size is.
-    let mut pooled = budgeted(c, out_of_core(), bytes / 4, Some(bytes / 12)).unwrap();
+    let mut pooled = budgeted(c, out_of_core(), bytes / 4, Some(bytes / 10)).unwrap();
     assert_eq!(pooled.binding_count(), 3);
     for (tf_name, tf) in tfs() {
         let optics = full.optics(&tf).unwrap();

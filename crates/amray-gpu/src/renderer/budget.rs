@@ -81,7 +81,7 @@ impl Budget {
             binding_words,
             BRICK_BINDINGS as usize,
         );
-        // The second field's arrays mirror the first's: as many bindings at most.
+        // The second field's arrays mirror the first's, in as many bindings.
         let two = split(storage, shape, budget / 2, binding_words, one.len());
         let largest = one.iter().copied().max().unwrap_or(0);
         if let Some((i, &w)) = words.iter().enumerate().max_by_key(|&(_, &w)| w)

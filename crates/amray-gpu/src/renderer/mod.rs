@@ -49,6 +49,7 @@ use amray::{Hierarchy, Image};
 use crate::array::{Element, GpuArray};
 use crate::context::{ErrorScopes, GpuContext};
 use crate::layout::{Layout, brick_words};
+use crate::pool::layer_rows;
 use crate::shader::{Pipelines, Specialisation, binding_counts};
 use crate::storage::{Storage, TextureShape};
 use crate::timer::KernelTimer;
@@ -211,7 +212,12 @@ impl GpuRenderer {
                 });
             }
         }
-        let shape = TextureShape::new(&limits, options.max_texture_rows);
+        // A pool rounds down to whole layers: under a budget, layers small enough that
+        // little is lost.
+        let pool_rows = options
+            .device_budget
+            .map(|b| layer_rows(b, limits.max_texture_array_layers));
+        let shape = TextureShape::new(&limits, options.max_texture_rows.or(pool_rows));
         let binding_bytes = match options.storage {
             Storage::Buffer => limits
                 .max_storage_buffer_binding_size
