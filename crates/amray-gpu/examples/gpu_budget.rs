@@ -5,7 +5,8 @@
 //! budget of `fraction` of the field's bricks, frames alternating between them so that
 //! the machine's noise falls on both alike.
 //!
-//! `cargo run --release -p amray-gpu --example gpu_budget -- data2 760 700 5 0.25`
+//! `cargo run --release -p amray-gpu --example gpu_budget -- data2 760 700 5 0.25 [rows]`
+//! (`rows`: the budgeted renderer's texture layer rows, `GpuOptions::max_texture_rows`).
 //!
 //! Prints per renderer the median wall ms per frame (after one warm-up frame each), the
 //! ratio, and for the budgeted one per frame: regions, passes, brick bytes uploaded
@@ -32,6 +33,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (width, height): (u32, u32) = (arg(1, "760").parse()?, arg(2, "700").parse()?);
     let frames: usize = arg(3, "5").parse()?;
     let fraction: f64 = arg(4, "0.25").parse()?;
+    // Texture layers' rows for the budgeted renderer (default: the pool's choice).
+    let rows: Option<u32> = args.get(5).map(|r| r.parse()).transpose()?;
 
     let h = preset.generate(&SynthOptions::default())?;
     let part = Partition::build(&h);
@@ -40,6 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut full = GpuRenderer::with_context(GpuContext::new()?, CpuRenderer::new(&h, "density")?)?;
     let options = GpuOptions {
         device_budget: Some(budget),
+        max_texture_rows: rows,
         ..GpuOptions::default()
     };
     let cpu = CpuRenderer::new(&h, "density")?;
