@@ -28,6 +28,11 @@
 //! uploaded for the same blocks). Camera and transfer-function changes re-render
 //! without re-uploading; only the small per-transfer-function words (table, pruned
 //! subtrees, invisible macrocells) are rewritten, and only when they change.
+//!
+//! Under a device budget ([`GpuOptions::device_budget`], `budget.rs`) the bricks live in
+//! a fixed pool instead, evicted least recently used, and `prepare` draws the frame
+//! region by region (one pass per region, the rays continued in the pixel buffer), so
+//! `encode` only copies or tone-maps it: the same image, bit for bit.
 
 mod budget;
 mod encode;
@@ -100,7 +105,8 @@ pub struct UploadStats {
     pub bricks: u64,
     /// Brick bytes uploaded.
     pub bytes: u64,
-    /// Seconds spent uploading bricks, waiting for the copies to finish included.
+    /// Seconds spent uploading bricks, waiting for the copies to finish included (under
+    /// a device budget: the host's part only, making and staging the bricks).
     pub seconds: f64,
     /// Bytes of GPU buffers allocated by the renderer (bricks, tree, tables, images).
     pub gpu_bytes: u64,
