@@ -203,8 +203,13 @@ impl Renderer {
             }
             Backend::Auto | Backend::Slices => {
                 let is_slices = backend == Backend::Slices;
-                if cpu.is_out_of_core() {
-                    return Ok(fallback(cpu, crate::Error::OutOfCore, is_slices));
+                if let Some(stats) = cpu.residency_stats()
+                    && (options.device_budget.is_none() || is_slices)
+                {
+                    let e = crate::Error::NeedsDeviceBudget {
+                        memory_budget: stats.budget,
+                    };
+                    return Ok(fallback(cpu, e, is_slices));
                 }
                 let ctx = match GpuContext::new() {
                     Ok(ctx) => ctx,

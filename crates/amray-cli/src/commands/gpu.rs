@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use clap::ValueEnum;
 
 use amray::Hierarchy;
-use amray::render::CpuRenderer;
+use amray::render::{CpuRenderer, MemoryBudget};
 use amray_gpu::{
     Backend, BackendChoice, BrickFormat, GpuContext, GpuOptions, GpuRenderer, Storage,
 };
@@ -78,6 +78,15 @@ pub struct GpuArgs {
     /// buffers. The image is the same; which is faster depends on the GPU.
     #[arg(long, value_enum, default_value_t = GpuStorage::Texture)]
     pub gpu_storage: GpuStorage,
+    /// Keep at most this much brick storage on the GPU (e.g. 512MiB), drawing each frame
+    /// region by region; the image does not change. Defaults to --memory-budget when
+    /// that is given.
+    #[arg(long, value_parser = parse_device_budget, allow_hyphen_values = true)]
+    pub device_budget: Option<MemoryBudget>,
+}
+
+fn parse_device_budget(s: &str) -> Result<MemoryBudget, String> {
+    s.parse()
 }
 
 impl GpuArgs {
@@ -86,8 +95,19 @@ impl GpuArgs {
         GpuOptions {
             bricks: self.gpu_bricks.format(),
             storage: self.gpu_storage.storage(),
+            device_budget: self.device_budget.map(MemoryBudget::get),
             ..GpuOptions::default()
         }
+    }
+
+    /// The renderer's options for a render under `memory_budget` (the scene's): the
+    /// device budget defaults to it, so that an out-of-core host can feed the GPU.
+    pub fn options_under(self, memory_budget: Option<MemoryBudget>) -> GpuOptions {
+        let mut o = self.options();
+        if o.device_budget.is_none() {
+            o.device_budget = memory_budget.map(MemoryBudget::get);
+        }
+        o
     }
 }
 

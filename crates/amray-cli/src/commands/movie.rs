@@ -164,8 +164,8 @@ fn prepare(
             f.range[1]
         );
     }
-    let (mut first_renderer, choice) =
-        Renderer::from_cpu(args.backend, args.gpu.options(), first_cpu)?;
+    let gpu = args.gpu.options_under(scene.render.memory_budget);
+    let (mut first_renderer, choice) = Renderer::from_cpu(args.backend, gpu, first_cpu)?;
     report_choice(args.backend, &choice);
     let slice_exposure = render::slice_exposure(args, &scene);
     first_renderer.set_exposure(slice_exposure);
@@ -175,7 +175,7 @@ fn prepare(
         series,
         current: Some(current),
         backend: args.backend,
-        gpu: args.gpu.options(),
+        gpu,
         first_backend: choice.backend,
         exposure: args.exposure,
         slice_exposure,

@@ -268,7 +268,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let residency = Residency::for_render(&scene.render);
     let (mut renderer, choice) = Renderer::with_residency(
         args.backend,
-        args.gpu.options(),
+        args.gpu.options_under(scene.render.memory_budget),
         &capped,
         &scene.field,
         residency,

@@ -145,3 +145,43 @@ fn a_movie_under_a_budget_has_the_in_core_frames_and_resumes_under_another() {
     let again = movie(&b, &["--memory-budget", "1MiB"]);
     assert!(again.contains("2 reused"), "{again}");
 }
+
+#[test]
+fn the_gpu_under_a_memory_or_device_budget_draws_the_unbudgeted_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            "--synth",
+            "data2",
+            "--backend",
+            "gpu",
+            "--width",
+            "64",
+            "--height",
+            "56",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        (amray(&args), out)
+    };
+    let (whole, a) = render("whole.npy", &[]);
+    if crate::render::skipped_without_adapter(&whole) {
+        return;
+    }
+    let a = std::fs::read(a).unwrap();
+    for (name, extra) in [
+        ("host.npy", ["--memory-budget", "1MiB"]),
+        ("device.npy", ["--device-budget", "1MiB"]),
+    ] {
+        let (out, b) = render(name, &extra);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(a == std::fs::read(b).unwrap(), "{extra:?}: another image");
+    }
+}

@@ -183,7 +183,7 @@ fn render_data1(
 
 /// True when a GPU render failed for want of an adapter and that is allowed (else the
 /// failure is the test's).
-fn skipped_without_adapter(gpu: &std::process::Output) -> bool {
+pub fn skipped_without_adapter(gpu: &std::process::Output) -> bool {
     if gpu.status.success() {
         return false;
     }
