@@ -244,3 +244,20 @@ fn a_movie_of_two_frames_on_two_ranks_matches_one_process() {
     }
     assert!(multi.join("movie.toml").is_file());
 }
+
+/// `--memory-budget` applies per rank: three ranks under a budget far below their
+/// shares draw the same image as three ranks in memory, bit for bit (a share's partial
+/// images do not depend on where its bricks live).
+#[test]
+fn a_memory_budget_applies_per_rank_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = words("render --synth data2 --width 90 --height 70 --termination 1");
+    let (a, b) = (dir.path().join("whole.npy"), dir.path().join("budget.npy"));
+    ranks(3, &args, &a);
+    let mut budgeted = args.clone();
+    budgeted.extend(words("--memory-budget 256KiB"));
+    let report = ranks(3, &budgeted, &b);
+    assert_eq!(npy(&a), npy(&b), "the budget changed the image");
+    let text = String::from_utf8_lossy(&report.stdout);
+    assert!(text.contains("rank 2:"), "{text}");
+}
