@@ -215,7 +215,9 @@ fn integrate(o: vec3<real>, d: vec3<real>, start: Ray, counters: ptr<function, C
                 near = low;
                 far = high;
             }
-            if (da == real(0.0)) {
+            // Parallel to the plane, or starting on it: the ray stays on the near side
+            // (chosen by its direction), as the CPU traversal decides.
+            if (da == real(0.0) || oa == plane) {
                 node = near;
                 continue;
             }

@@ -217,8 +217,17 @@ impl Renderer {
                 };
                 let (h, field) = (cpu.hierarchy().clone(), cpu.field_name().to_string());
                 // The CPU state went into a failed attempt (a device too small for the
-                // data, say): build it again.
-                let rebuild = |e| Ok(fallback(CpuRenderer::new(&h, &field)?, e, is_slices));
+                // data, say): build it again, under the same memory budget.
+                let residency = Residency {
+                    memory_budget: cpu
+                        .residency_stats()
+                        .map(|s| amray::render::MemoryBudget::unchecked(s.budget)),
+                    share: None,
+                };
+                let rebuild = |e| {
+                    let cpu = CpuRenderer::with_residency(&h, &field, residency.clone())?;
+                    Ok(fallback(cpu, e, is_slices))
+                };
                 match GpuRenderer::with_options(ctx, cpu, options) {
                     Ok(g) if is_slices => match slices(g) {
                         Ok(r) => Ok(r),

@@ -16,8 +16,16 @@ pub const PANIC_CODE: i32 = 101;
 
 /// Print `rank r: message` and abort every rank of the job.
 pub fn abort_job(rank: usize, message: &dyn Display, code: i32) -> ! {
-    // `#`: an error with context (anyhow) shows its whole chain.
-    eprintln!("rank {rank}: {message:#}");
+    // `#`: an error with context (anyhow) shows its whole chain. One write of the whole
+    // line: unbuffered stderr would write each formatted piece apart, and mpirun's own
+    // abort banner, forwarded from another process, could land between them.
+    let line = format!("rank {rank}: {message:#}\n");
+    {
+        use std::io::Write;
+        let mut err = std::io::stderr().lock();
+        let _ = err.write_all(line.as_bytes());
+        let _ = err.flush();
+    }
     if mpi::is_initialized() && !mpi::is_finalized() {
         SimpleCommunicator::world().abort(code)
     }

@@ -44,7 +44,7 @@ fn a_panic_on_one_rank_aborts_the_job() {
     assert!(!out.status.success(), "the job failed: {stderr}");
     let line = stderr
         .lines()
-        .find(|l| l.starts_with("rank 1: panicked at"))
+        .find(|l| l.contains("rank 1: panicked at"))
         .unwrap_or_else(|| panic!("no 'rank 1: panicked' line in: {stderr}"));
     assert!(line.contains("deliberate panic on rank 1"), "{line}");
 }

@@ -244,3 +244,60 @@ fn whole_range(h: &Hierarchy) -> [f64; 2] {
         .unwrap();
     b.data_range()
 }
+
+/// An eye exactly on a split plane (the domain's centre, say): each ray stays on the side
+/// its direction takes it to, so the image is continuous in the eye's position, and the
+/// region-by-region image is still the whole-tree one bit for bit.
+#[test]
+fn an_eye_on_a_split_plane_sees_what_an_eye_beside_it_sees() {
+    use amray::partition::Node;
+    let h = hierarchy(3, Centering::Cell);
+    let in_core = CpuRenderer::new(&h, "density").unwrap();
+    let part = in_core.partition();
+    let Node::Split { axis, plane, .. } = part.nodes()[part.root() as usize] else {
+        panic!("one block only");
+    };
+    let g = h.geometry();
+    let mut position = [0, 1, 2].map(|a| 0.5 * (g.prob_lo[a] + g.prob_hi[a]) + 0.013 * a as f64);
+    position[axis as usize] = plane;
+    let camera = |position: [f64; 3]| Camera {
+        position,
+        look_at: g.prob_hi,
+        up: [0.0, 0.0, 1.0],
+        lens: Lens::Perspective { fov_y: 80.0 },
+    };
+    let mut beside = position;
+    beside[axis as usize] += 1e-9 * (g.prob_hi[axis as usize] - g.prob_lo[axis as usize]);
+    let out = CpuRenderer::with_residency(
+        &h,
+        "density",
+        Residency {
+            memory_budget: Some(small_budget(&h)),
+            share: None,
+        },
+    )
+    .unwrap();
+    let tf = &transfer_functions()[1];
+    let (a, b) = (in_core.optics(tf).unwrap(), out.optics(tf).unwrap());
+    for kernel in [Kernel::Rays, Kernel::Scalar] {
+        let opts = RenderOptions {
+            kernel,
+            ..RenderOptions::default()
+        };
+        let (on, _) = in_core
+            .render(&camera(position), 40, 30, &a, &opts)
+            .unwrap();
+        let (near, _) = in_core.render(&camera(beside), 40, 30, &a, &opts).unwrap();
+        let err = on.radiance_error(&near);
+        assert!(
+            err < 1e-3,
+            "{kernel:?}: on the plane and beside it differ by {err}"
+        );
+        let (budgeted, _) = out.render(&camera(position), 40, 30, &b, &opts).unwrap();
+        assert_same(
+            &on,
+            &budgeted,
+            &format!("{kernel:?}, eye on the root's plane"),
+        );
+    }
+}

@@ -317,8 +317,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if let Some(r) = renderer.cpu().residency_stats() {
         let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
         println!(
-            "memory budget {:.1} MiB: field data read {:.1} MiB before the frame, {:.1} MiB by it; cache peak {:.1} MiB; process peak {}",
-            mib(r.budget),
+            "memory budget {}: field data read {:.1} MiB before the frame, {:.1} MiB by it; cache peak {:.1} MiB; process peak {}",
+            MemoryBudget::unchecked(r.budget),
             mib(read_before),
             mib(r.bytes_read - read_before),
             mib(r.peak_resident),

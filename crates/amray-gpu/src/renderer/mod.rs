@@ -218,11 +218,16 @@ impl GpuRenderer {
                 });
             }
         }
+        let summaries = cpu.bricks(&Optics::Projection);
+        let words = brick_words(summaries, options.bricks);
+        // A pool never takes more than the data need: twice the bricks of one field
+        // (the physical model's two fields share the budget half and half), and a
+        // largest brick of slack for the rounding to layers.
+        let needed = 4 * (2 * words.iter().sum::<u64>() + words.iter().copied().max().unwrap_or(0));
+        let device_budget = options.device_budget.map(|b| b.min(needed.max(1)));
         // A pool rounds down to whole layers: under a budget, layers small enough that
         // little is lost.
-        let pool_rows = options
-            .device_budget
-            .map(|b| layer_rows(b, limits.max_texture_array_layers));
+        let pool_rows = device_budget.map(|b| layer_rows(b, limits.max_texture_array_layers));
         let shape = TextureShape::new(&limits, options.max_texture_rows.or(pool_rows));
         let binding_bytes = match options.storage {
             Storage::Buffer => limits
@@ -236,11 +241,10 @@ impl GpuRenderer {
                 memory_budget: cpu.residency_stats().map_or(0, |s| s.budget),
             });
         }
-        let summaries = cpu.bricks(&Optics::Projection);
-        let budget = match options.device_budget {
+        let budget = match device_budget {
             Some(bytes) => Some(Budget::new(
                 bytes,
-                brick_words(summaries, options.bricks),
+                words,
                 cpu.partition(),
                 options.storage,
                 shape,

@@ -25,6 +25,21 @@ impl Hierarchy {
                 what: format!("{max} must be at least 1"),
             });
         }
+        if let Some(r) = self
+            .levels
+            .iter()
+            .filter_map(|l| l.ratio_to_next)
+            .flatten()
+            .find(|&r| max % r != 0)
+        {
+            return Err(Error::InvalidSetting {
+                setting: "max grid size".into(),
+                what: format!(
+                    "{max} must be a multiple of every refinement ratio (here {r}), so that \
+                     the cut patches stay aligned to the coarser levels"
+                ),
+            });
+        }
         let mut parents = Vec::with_capacity(self.levels.len());
         let mut patches = Vec::with_capacity(self.levels.len());
         for level in &self.levels {
@@ -210,5 +225,9 @@ mod tests {
             h.split_patches(0),
             Err(Error::InvalidSetting { .. })
         ));
+        if let Some(r) = h.levels()[0].ratio_to_next() {
+            let e = h.split_patches(r[0] * 3 + 1).unwrap_err().to_string();
+            assert!(e.contains("multiple of every refinement ratio"), "{e}");
+        }
     }
 }

@@ -121,7 +121,10 @@ impl Partition {
                     } else {
                         (high, low)
                     };
-                    if da == 0.0 {
+                    // Parallel to the plane, or starting on it (an eye on a split):
+                    // the whole interval is on the near side, which the direction
+                    // chose. Crossing "at t = 0" would send it to the far side.
+                    if da == 0.0 || oa == plane {
                         node = near;
                         continue;
                     }

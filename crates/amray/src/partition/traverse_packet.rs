@@ -279,7 +279,7 @@ fn split(
         let (oa, da, ta, tb) = (o[k], d[k], span.t0[k], span.t1[k]);
         let ts = (plane - oa) * inv[k];
         let low_is_near = (oa < plane) | ((oa == plane) & (da < 0.0));
-        let near_only = (da == 0.0) | (ts >= tb) | (ts < 0.0);
+        let near_only = (da == 0.0) | (oa == plane) | (ts >= tb) | (ts < 0.0);
         let far_only = !near_only & (ts <= ta);
         let both = !near_only & !far_only;
         let near_t1 = if both { ts } else { tb };
@@ -342,7 +342,10 @@ fn split_avx2(
         );
         let near_only = _mm256_or_pd(
             _mm256_or_pd(
-                _mm256_cmp_pd::<_CMP_EQ_OQ>(da, zero),
+                _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(da, zero),
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(oa, p),
+                ),
                 _mm256_cmp_pd::<_CMP_GE_OQ>(ts, tb),
             ),
             _mm256_cmp_pd::<_CMP_LT_OQ>(ts, zero),

@@ -19,7 +19,7 @@ impl MemoryBudget {
     pub fn bytes(bytes: u64) -> Result<MemoryBudget, String> {
         if bytes < MIN_BUDGET {
             return Err(format!(
-                "a memory budget of {bytes} bytes is below the smallest, 64KiB"
+                "a memory budget of {bytes} B is below the smallest, 64KiB"
             ));
         }
         Ok(MemoryBudget(bytes))
@@ -96,16 +96,39 @@ impl Serialize for MemoryBudget {
 
 impl<'de> Deserialize<'de> for MemoryBudget {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<MemoryBudget, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Text(String),
-            Bytes(u64),
+        d.deserialize_any(BudgetVisitor)
+    }
+}
+
+/// A budget written as a size (`"2GiB"`) or a whole number of bytes.
+struct BudgetVisitor;
+
+impl serde::de::Visitor<'_> for BudgetVisitor {
+    type Value = MemoryBudget;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a size such as \"2GiB\" or a whole number of bytes")
+    }
+
+    fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<MemoryBudget, E> {
+        s.parse().map_err(E::custom)
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, b: u64) -> Result<MemoryBudget, E> {
+        MemoryBudget::bytes(b).map_err(E::custom)
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, b: i64) -> Result<MemoryBudget, E> {
+        match u64::try_from(b) {
+            Ok(b) => self.visit_u64(b),
+            Err(_) => Err(E::custom(format!("a memory budget of {b} B is negative"))),
         }
-        match Raw::deserialize(d)? {
-            Raw::Text(s) => s.parse().map_err(serde::de::Error::custom),
-            Raw::Bytes(b) => MemoryBudget::bytes(b).map_err(serde::de::Error::custom),
-        }
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<MemoryBudget, E> {
+        Err(E::custom(format!(
+            "{v} is not a whole number of bytes; write a size such as \"2GiB\""
+        )))
     }
 }
 
@@ -155,5 +178,25 @@ mod tests {
                 .unwrap_err()
                 .contains("unit")
         );
+    }
+
+    #[test]
+    fn scene_values_are_sizes_or_whole_bytes_with_messages_that_say_so() {
+        #[derive(Deserialize)]
+        struct T {
+            b: MemoryBudget,
+        }
+        let parse = |v: &str| toml::from_str::<T>(&format!("b = {v}")).map(|t| t.b);
+        assert_eq!(parse("\"2GiB\"").unwrap().get(), 2 << 30);
+        assert_eq!(parse("1048576").unwrap().get(), 1 << 20);
+        for (bad, says) in [
+            ("-5", "negative"),
+            ("1e9", "whole number"),
+            ("\"lots\"", "lots"),
+            ("12", "smallest"),
+        ] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad}: {e}");
+        }
     }
 }
