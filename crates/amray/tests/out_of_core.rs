@@ -7,11 +7,11 @@
 
 #[path = "common/two_fields.rs"]
 mod two_fields;
-use two_fields::{hierarchy, transfer_functions};
+use two_fields::{cameras, hierarchy, transfer_functions};
 
 use std::sync::Arc;
 
-use amray::camera::{Axis, Camera, Lens};
+use amray::camera::{Camera, Lens};
 use amray::integrator::RayState;
 use amray::partition::Partition;
 use amray::render::{
@@ -19,21 +19,6 @@ use amray::render::{
     block_costs, ray_costs,
 };
 use amray::{Centering, Hierarchy, Image};
-
-fn cameras(h: &Hierarchy) -> Vec<Camera> {
-    let g = h.geometry();
-    let inside = Camera {
-        position: [0, 1, 2].map(|a| g.prob_lo[a] + 0.3 * (g.prob_hi[a] - g.prob_lo[a])),
-        look_at: g.prob_hi,
-        up: [0.0, 0.0, 1.0],
-        lens: Lens::Perspective { fov_y: 70.0 },
-    };
-    vec![
-        Camera::overview(g, 40.0),
-        Camera::axis_view(Axis::Y, g),
-        inside,
-    ]
-}
 
 /// A budget of a third of the field's bricks: many regions, and an LRU that
 /// must evict.

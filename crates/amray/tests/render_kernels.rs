@@ -8,9 +8,9 @@
 
 #[path = "common/two_fields.rs"]
 mod two_fields;
-use two_fields::{hierarchy, transfer_functions};
+use two_fields::{cameras, hierarchy, transfer_functions};
 
-use amray::camera::{Axis, Camera, Lens};
+use amray::camera::{Axis, Camera};
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::render::{CpuRenderer, Interpolation, Kernel, RenderOptions};
 use amray::{Centering, Image};
@@ -28,20 +28,7 @@ fn packet_and_scalar_loops_give_identical_images() {
     ] {
         let h = hierarchy(seed, centering);
         let r = CpuRenderer::new(&h, "density").unwrap();
-        let g = h.geometry();
-        // Perspective from outside, orthographic along an axis (rays parallel to two
-        // axes' planes), and perspective from inside the domain (rays start in a block).
-        let inside = Camera {
-            position: [0, 1, 2].map(|a| g.prob_lo[a] + 0.3 * (g.prob_hi[a] - g.prob_lo[a])),
-            look_at: g.prob_hi,
-            up: [0.0, 0.0, 1.0],
-            lens: Lens::Perspective { fov_y: 70.0 },
-        };
-        let cameras = [
-            Camera::overview(g, 40.0),
-            Camera::axis_view(Axis::Y, g),
-            inside,
-        ];
+        let cameras = cameras(&h);
         for tf in transfer_functions() {
             let optics = r.optics(&tf).unwrap();
             for cam in &cameras {

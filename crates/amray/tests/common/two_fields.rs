@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use amray::camera::{Axis, Camera, Lens};
 use amray::optics::physical::PhysicalTf;
 use amray::optics::{ColormapTf, Opacity, Scale, TransferFunction};
 use amray::testing::{analytic_hierarchy, random_desc};
@@ -42,5 +43,22 @@ pub fn transfer_functions() -> Vec<TransferFunction> {
             absorption_scale: 3.0,
             ..PhysicalTf::default()
         }),
+    ]
+}
+
+/// Perspective from outside, orthographic along an axis (rays parallel to two axes'
+/// planes), and perspective from inside the domain (rays start in a block).
+pub fn cameras(h: &Hierarchy) -> Vec<Camera> {
+    let g = h.geometry();
+    let inside = Camera {
+        position: [0, 1, 2].map(|a| g.prob_lo[a] + 0.3 * (g.prob_hi[a] - g.prob_lo[a])),
+        look_at: g.prob_hi,
+        up: [0.0, 0.0, 1.0],
+        lens: Lens::Perspective { fov_y: 70.0 },
+    };
+    vec![
+        Camera::overview(g, 40.0),
+        Camera::axis_view(Axis::Y, g),
+        inside,
     ]
 }

@@ -32,27 +32,22 @@ pub(in crate::render) fn cast_from(
     opts: &RenderOptions,
     (o, d): ([f64; 3], [f64; 3]),
     skip: &[bool],
-    mut ray: RayState,
+    ray: RayState,
     counters: &mut (u64, u64),
 ) -> RayState {
-    let stop_below = (1.0 - opts.termination) as f32;
-    if ray.max_transmittance() < stop_below {
+    if ray.max_transmittance() < (1.0 - opts.termination) as f32 {
         return ray;
     }
     let o = ray_origin(volume.partition, frame, o, d);
-    let part = volume.partition;
-    part.traverse_pruned(o, d, 0.0, f64::INFINITY, skip, |b, t0, t1| {
-        let visit = Visit {
-            block: b as usize,
-            t0,
-            t1,
-        };
-        let (taken, skipped) = march(volume, opts, &visit, o, d, &mut ray);
-        counters.0 += taken;
-        counters.1 += skipped;
-        ray.max_transmittance() >= stop_below
-    });
-    ray
+    continue_ray(
+        volume,
+        opts,
+        (o, d),
+        (0.0, f64::INFINITY),
+        skip,
+        ray,
+        counters,
+    )
 }
 
 /// Where a camera ray starts: at the eye for perspective, and moved back along `d` for
@@ -87,24 +82,44 @@ pub fn integrate_ray(
     t_max: f64,
     counters: &mut (u64, u64),
 ) -> RayState {
-    let part = volume.partition;
-    let mut ray = RayState::default();
-    let pruned: &[bool] = if opts.skip_empty {
-        &volume.classes.pruned
-    } else {
-        &[]
-    };
-    part.traverse_pruned(o, d, t_min, t_max, pruned, |b, t0, t1| {
-        let visit = Visit {
-            block: b as usize,
-            t0,
-            t1,
-        };
-        let (taken, skipped) = march(volume, opts, &visit, o, d, &mut ray);
-        counters.0 += taken;
-        counters.1 += skipped;
-        ray.max_transmittance() >= (1.0 - opts.termination) as f32
-    });
+    let pruned = volume.pruned(opts);
+    let fresh = RayState::default();
+    continue_ray(
+        volume,
+        opts,
+        (o, d),
+        (t_min, t_max),
+        pruned,
+        fresh,
+        counters,
+    )
+}
+
+/// Continue `ray` along `o + t d` over `[t_min, t_max]` through the blocks of the kD
+/// nodes `skip` does not mark, front to back, until it is opaque.
+fn continue_ray(
+    volume: &Volume,
+    opts: &RenderOptions,
+    (o, d): ([f64; 3], [f64; 3]),
+    (t_min, t_max): (f64, f64),
+    skip: &[bool],
+    mut ray: RayState,
+    counters: &mut (u64, u64),
+) -> RayState {
+    let stop_below = (1.0 - opts.termination) as f32;
+    volume
+        .partition
+        .traverse_pruned(o, d, t_min, t_max, skip, |b, t0, t1| {
+            let visit = Visit {
+                block: b as usize,
+                t0,
+                t1,
+            };
+            let (taken, skipped) = march(volume, opts, &visit, o, d, &mut ray);
+            counters.0 += taken;
+            counters.1 += skipped;
+            ray.max_transmittance() >= stop_below
+        });
     ray
 }
 

@@ -219,11 +219,7 @@ fn render_tile(
     x0: u32,
     y0: u32,
 ) -> (Vec<RayState>, u64, u64) {
-    let pruned: &[bool] = if opts.skip_empty {
-        &volume.classes.pruned
-    } else {
-        &[]
-    };
+    let pruned = volume.pruned(opts);
     tile_rays(volume, frame, opts, pruned, x0, y0, |_, _| {
         RayState::default()
     })

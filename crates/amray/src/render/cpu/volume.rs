@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use crate::brick::Bricks;
 use crate::optics::Optics;
 use crate::partition::Partition;
+use crate::render::RenderOptions;
 use crate::{Error, Result};
 
 /// What a render draws: the partition, one field's bricks and the optics (yt's render
@@ -71,6 +72,16 @@ impl Classification {
 }
 
 impl<'a> Volume<'a> {
+    /// The kD nodes a traversal skips as invisible under `opts`: every pruned subtree
+    /// when empty-space skipping is on, none otherwise.
+    pub(in crate::render) fn pruned(&self, opts: &RenderOptions) -> &[bool] {
+        if opts.skip_empty {
+            &self.classes.pruned
+        } else {
+            &[]
+        }
+    }
+
     /// Pair bricks with optics of one field, classifying every macrocell. Optics of two
     /// fields need [`Volume::with_secondary`]; without it they see the coldest
     /// temperature everywhere.

@@ -75,11 +75,7 @@ impl CpuRenderer {
         // The ray caster's volume, with its kept classification: the subtrees it prunes
         // are those whose every block is invisible, the only skipping the reference does.
         let volume = self.volume_in_memory(optics, "the converged reference")?;
-        let pruned: &[bool] = if opts.skip_empty {
-            &volume.classes.pruned
-        } else {
-            &[]
-        };
+        let pruned = volume.pruned(&opts);
         let done = AtomicU64::new(0);
         let rows: Vec<(Vec<march::Pixel>, u64)> = (0..height)
             .into_par_iter()

@@ -37,11 +37,7 @@ pub(in crate::render) fn render_regions(
             (&planned, order, false)
         }
     };
-    let pruned: &[bool] = if opts.skip_empty {
-        &summary.classes.pruned
-    } else {
-        &[]
-    };
+    let pruned = summary.pruned(opts);
     let leaf = leaf_nodes(part);
     let (w, h) = (frame.width(), frame.height());
     let fresh = || vec![RayState::default(); w as usize * h as usize];

@@ -44,11 +44,7 @@ pub(super) fn slice_pixel(
 ) -> RayState {
     let (o, d) = frame.ray(x as f64 + 0.5, y as f64 + 0.5);
     let o = ray_origin(volume.partition, frame, o, d);
-    let pruned: &[bool] = if opts.skip_empty {
-        &volume.classes.pruned
-    } else {
-        &[]
-    };
+    let pruned = volume.pruned(opts);
     crossings.clear();
     volume
         .partition
