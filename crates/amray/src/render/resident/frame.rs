@@ -28,13 +28,11 @@ pub(in crate::render) fn render_regions(
     let part = renderer.partition();
     let summary = renderer.volume(optics)?;
     let fields = renderer.sampled(optics);
-    let planned;
     let (regions, drawn, apart): (&Regions, Vec<usize>, bool) = match store.share() {
         Some(s) => (&s.regions, s.owned.clone(), true),
         None => {
-            planned = store.regions(part, fields.len() as u64);
-            let order = planned.order(part, frame);
-            (&planned, order, false)
+            let planned = store.regions(part, fields.len() as u64);
+            (planned, planned.order(part, frame), false)
         }
     };
     let pruned = summary.pruned(opts);

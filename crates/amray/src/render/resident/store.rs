@@ -5,7 +5,7 @@
 
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 
@@ -37,6 +37,8 @@ pub(in crate::render) struct BrickStore {
     ranges: Mutex<HashMap<(usize, usize, usize), [f64; 2]>>,
     /// Per block: its brick's samples (the cost of a region, per field).
     costs: Vec<u64>,
+    /// The regions of a frame of one brick set per block, and of two.
+    plans: [OnceLock<Regions>; 2],
 }
 
 impl BrickStore {
@@ -54,6 +56,7 @@ impl BrickStore {
             bytes_read: AtomicU64::new(0),
             ranges: Mutex::new(HashMap::new()),
             costs: block_costs(h, part),
+            plans: Default::default(),
         }
     }
 
@@ -81,13 +84,17 @@ impl BrickStore {
     /// The regions a frame is drawn in, for `sets` brick sets per block: subtrees whose
     /// bricks take at most a quarter of the budget, so that a region's bricks, the
     /// patches they are made from and what the cache keeps fit in it together.
-    pub(in crate::render) fn regions(&self, part: &Partition, sets: u64) -> Regions {
-        let bytes: Vec<u64> = self
-            .costs
-            .iter()
-            .map(|&c| c.saturating_mul(4 * sets))
-            .collect();
-        Regions::at_most(part, &bytes, self.budget / 4)
+    /// Made once for each number of sets (one field, or the physical model's two).
+    pub(in crate::render) fn regions(&self, part: &Partition, sets: u64) -> &Regions {
+        let plan = &self.plans[usize::from(sets > 1)];
+        plan.get_or_init(|| {
+            let bytes: Vec<u64> = self
+                .costs
+                .iter()
+                .map(|&c| c.saturating_mul(4 * sets))
+                .collect();
+            Regions::at_most(part, &bytes, self.budget / 4)
+        })
     }
 
     /// Blocks this process draws (every block, or its share's).
